@@ -109,7 +109,7 @@ int guarded(const std::string& command, const std::function<int()>& body) {
 
 }  // namespace twistmocap::cli
 
-#include "twistmocap/core/anthropometry.hpp"
+#include "twistmocap/core/kinematics/anthropometry.hpp"
 #include "twistmocap/io/body_model_yaml.hpp"
 #include "twistmocap/io/sensor_map_yaml.hpp"
 #include "twistmocap/nodes/imu_node.hpp"

@@ -13,8 +13,8 @@
 #include <CLI/CLI.hpp>
 
 #include "twistmocap/bus/options.hpp"
-#include "twistmocap/core/body_model.hpp"
-#include "twistmocap/core/sensor_map.hpp"
+#include "twistmocap/core/body/body_model.hpp"
+#include "twistmocap/core/body/sensor_map.hpp"
 
 namespace twistmocap::cli {
 

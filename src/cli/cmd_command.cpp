@@ -15,7 +15,7 @@
 #include "bus_cli_options.hpp"
 #include "commands.hpp"
 #include "twistmocap/bus/participant.hpp"
-#include "twistmocap/core/segment.hpp"
+#include "twistmocap/core/body/segment.hpp"
 #include "twistmocap/nodes/clock.hpp"
 
 namespace twistmocap::cli {

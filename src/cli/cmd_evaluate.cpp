@@ -10,7 +10,7 @@
 #include <vector>
 
 #include "commands.hpp"
-#include "twistmocap/core/accuracy.hpp"
+#include "twistmocap/core/metrics/accuracy.hpp"
 #include "twistmocap/io/csv.hpp"
 #include "twistmocap/io/error.hpp"
 #include "twistmocap/io/skeleton_csv.hpp"

@@ -12,9 +12,9 @@
 #include <vector>
 
 #include "commands.hpp"
-#include "twistmocap/core/complementary_filter.hpp"
-#include "twistmocap/core/madgwick_filter.hpp"
-#include "twistmocap/core/orientation_error.hpp"
+#include "twistmocap/core/filters/complementary_filter.hpp"
+#include "twistmocap/core/filters/madgwick_filter.hpp"
+#include "twistmocap/core/filters/orientation_error.hpp"
 #include "twistmocap/io/broad_hdf5.hpp"
 #include "twistmocap/io/error.hpp"
 

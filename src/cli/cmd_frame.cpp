@@ -16,9 +16,9 @@
 #include <Eigen/Geometry>
 
 #include "commands.hpp"
-#include "twistmocap/core/anthropometry.hpp"
-#include "twistmocap/core/frame_solver.hpp"
-#include "twistmocap/core/joint_angles.hpp"
+#include "twistmocap/core/kinematics/anthropometry.hpp"
+#include "twistmocap/core/frame/frame_solver.hpp"
+#include "twistmocap/core/angles/joint_angles.hpp"
 #include "twistmocap/io/body_model_yaml.hpp"
 #include "twistmocap/io/sensor_map_yaml.hpp"
 

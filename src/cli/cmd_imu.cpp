@@ -11,7 +11,7 @@
 #include "bus_cli_options.hpp"
 #include "commands.hpp"
 #include "twistmocap/bus/participant.hpp"
-#include "twistmocap/core/protocols.hpp"
+#include "twistmocap/core/sim/protocols.hpp"
 #include "twistmocap/io/bvh.hpp"
 #include "twistmocap/io/error.hpp"
 #include "twistmocap/io/sensor_streams_csv.hpp"

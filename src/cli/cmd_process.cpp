@@ -1,7 +1,7 @@
 // twistmocap process: recorded sensor streams → skeleton stream (CSV). Raw data go through the
 // orientation filter first; calibration comes from the still N-pose and T-pose at the start,
 // found automatically; then kinematics and both kinds of joint angles per frame
-// (core/offline_pipeline.hpp, docs/offline-pipeline.md).
+// (core/pipeline/offline_pipeline.hpp, docs/offline-pipeline.md).
 
 #include <unistd.h>
 
@@ -13,8 +13,8 @@
 #include <vector>
 
 #include "commands.hpp"
-#include "twistmocap/core/anthropometry.hpp"
-#include "twistmocap/core/offline_pipeline.hpp"
+#include "twistmocap/core/kinematics/anthropometry.hpp"
+#include "twistmocap/core/pipeline/offline_pipeline.hpp"
 #include "twistmocap/io/body_model_yaml.hpp"
 #include "twistmocap/io/csv.hpp"
 #include "twistmocap/io/error.hpp"

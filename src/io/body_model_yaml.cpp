@@ -7,7 +7,7 @@
 #include <stdexcept>
 #include <string_view>
 
-#include "twistmocap/core/anthropometry.hpp"
+#include "twistmocap/core/kinematics/anthropometry.hpp"
 #include "yaml_support.hpp"
 
 namespace twistmocap::io {

@@ -9,8 +9,8 @@
 
 #include <yaml-cpp/yaml.h>
 
-#include "twistmocap/core/anthropometry.hpp"
-#include "twistmocap/core/protocols.hpp"
+#include "twistmocap/core/kinematics/anthropometry.hpp"
+#include "twistmocap/core/sim/protocols.hpp"
 #include "twistmocap/io/error.hpp"
 
 namespace twistmocap::io {

@@ -4,8 +4,8 @@
 
 #include <limits>
 
-#include "twistmocap/core/inter_segment_angles.hpp"
-#include "twistmocap/core/joint_angles.hpp"
+#include "twistmocap/core/angles/inter_segment_angles.hpp"
+#include "twistmocap/core/angles/joint_angles.hpp"
 #include "twistmocap/io/csv.hpp"
 #include "twistmocap/io/error.hpp"
 

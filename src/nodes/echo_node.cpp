@@ -7,9 +7,9 @@
 #include <fstream>
 #include <sstream>
 
-#include "twistmocap/core/inter_segment_angles.hpp"
-#include "twistmocap/core/joint_angles.hpp"
-#include "twistmocap/core/segment.hpp"
+#include "twistmocap/core/angles/inter_segment_angles.hpp"
+#include "twistmocap/core/angles/joint_angles.hpp"
+#include "twistmocap/core/body/segment.hpp"
 #include "twistmocap/io/error.hpp"
 
 namespace twistmocap::nodes {

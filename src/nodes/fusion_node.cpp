@@ -12,9 +12,9 @@
 #include <stdexcept>
 
 #include "twistmocap/bus/eigen.hpp"
-#include "twistmocap/core/anthropometry.hpp"
-#include "twistmocap/core/inter_segment_angles.hpp"
-#include "twistmocap/core/joint_angles.hpp"
+#include "twistmocap/core/kinematics/anthropometry.hpp"
+#include "twistmocap/core/angles/inter_segment_angles.hpp"
+#include "twistmocap/core/angles/joint_angles.hpp"
 
 namespace twistmocap::nodes {
 

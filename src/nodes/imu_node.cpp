@@ -9,9 +9,9 @@
 #include <variant>
 
 #include "twistmocap/bus/eigen.hpp"
-#include "twistmocap/core/complementary_filter.hpp"
-#include "twistmocap/core/imu_synthesis.hpp"
-#include "twistmocap/core/madgwick_filter.hpp"
+#include "twistmocap/core/filters/complementary_filter.hpp"
+#include "twistmocap/core/sim/imu_synthesis.hpp"
+#include "twistmocap/core/filters/madgwick_filter.hpp"
 
 namespace twistmocap::nodes {
 

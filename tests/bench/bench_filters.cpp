@@ -8,8 +8,8 @@
 #include <random>
 #include <vector>
 
-#include "twistmocap/core/complementary_filter.hpp"
-#include "twistmocap/core/madgwick_filter.hpp"
+#include "twistmocap/core/filters/complementary_filter.hpp"
+#include "twistmocap/core/filters/madgwick_filter.hpp"
 
 namespace {
 

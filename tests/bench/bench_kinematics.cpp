@@ -19,10 +19,10 @@
 #include <vector>
 
 #include "kdl_body.hpp"
-#include "twistmocap/core/anthropometry.hpp"
-#include "twistmocap/core/forward_kinematics.hpp"
-#include "twistmocap/core/frame_solver.hpp"
-#include "twistmocap/core/rotation_chain.hpp"
+#include "twistmocap/core/kinematics/anthropometry.hpp"
+#include "twistmocap/core/kinematics/forward_kinematics.hpp"
+#include "twistmocap/core/frame/frame_solver.hpp"
+#include "twistmocap/core/kinematics/rotation_chain.hpp"
 
 namespace {
 

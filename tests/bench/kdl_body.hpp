@@ -18,8 +18,8 @@
 #include <kdl/jntarray.hpp>
 #include <kdl/tree.hpp>
 
-#include "twistmocap/core/body_model.hpp"
-#include "twistmocap/core/rotation_chain.hpp"
+#include "twistmocap/core/body/body_model.hpp"
+#include "twistmocap/core/kinematics/rotation_chain.hpp"
 
 namespace twistmocap::bench {
 

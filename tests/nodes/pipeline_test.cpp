@@ -14,10 +14,10 @@
 
 #include "nodes_test_support.hpp"
 #include "twistmocap/bus/eigen.hpp"
-#include "twistmocap/core/anthropometry.hpp"
-#include "twistmocap/core/inter_segment_angles.hpp"
-#include "twistmocap/core/joint_angles.hpp"
-#include "twistmocap/core/protocols.hpp"
+#include "twistmocap/core/kinematics/anthropometry.hpp"
+#include "twistmocap/core/angles/inter_segment_angles.hpp"
+#include "twistmocap/core/angles/joint_angles.hpp"
+#include "twistmocap/core/sim/protocols.hpp"
 #include "twistmocap/nodes/fusion_node.hpp"
 #include "twistmocap/nodes/imu_node.hpp"
 

@@ -77,6 +77,10 @@ class Writer {
   virtual std::size_t matched_count() const = 0;
   /// Waits until at least `count` readers are matched; false on timeout.
   virtual bool wait_for_matched(std::size_t count, std::chrono::milliseconds timeout) = 0;
+  /// Waits until every matched reliable reader has acknowledged every sample written so far
+  /// (best-effort readers never acknowledge and are not waited for); false on timeout.
+  /// Use it before leaving a process that has just written (a command, a last sample).
+  virtual bool wait_for_acknowledgments(std::chrono::milliseconds timeout) = 0;
   virtual const std::string& topic_name() const = 0;
 };
 

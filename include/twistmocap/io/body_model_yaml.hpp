@@ -4,7 +4,7 @@
 
 #include <string>
 
-#include "twistmocap/core/body_model.hpp"
+#include "twistmocap/core/body/body_model.hpp"
 
 namespace twistmocap::io {
 

@@ -18,8 +18,8 @@
 
 #include <Eigen/Geometry>
 
-#include "twistmocap/core/motion.hpp"
-#include "twistmocap/core/segment.hpp"
+#include "twistmocap/core/sim/motion.hpp"
+#include "twistmocap/core/body/segment.hpp"
 
 namespace twistmocap::io {
 

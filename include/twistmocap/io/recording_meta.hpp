@@ -8,7 +8,7 @@
 #include <string>
 #include <vector>
 
-#include "twistmocap/core/motion.hpp"
+#include "twistmocap/core/sim/motion.hpp"
 
 namespace twistmocap::io {
 

@@ -4,7 +4,7 @@
 
 #include <string>
 
-#include "twistmocap/core/sensor_map.hpp"
+#include "twistmocap/core/body/sensor_map.hpp"
 
 namespace twistmocap::io {
 

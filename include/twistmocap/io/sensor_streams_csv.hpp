@@ -9,7 +9,7 @@
 #include <string_view>
 #include <vector>
 
-#include "twistmocap/core/offline_pipeline.hpp"
+#include "twistmocap/core/pipeline/offline_pipeline.hpp"
 
 namespace twistmocap::io {
 

@@ -16,8 +16,8 @@
 #include <string>
 #include <vector>
 
-#include "twistmocap/core/segment.hpp"
-#include "twistmocap/core/skeleton_frame.hpp"
+#include "twistmocap/core/body/segment.hpp"
+#include "twistmocap/core/frame/skeleton_frame.hpp"
 
 namespace twistmocap::io {
 

@@ -23,11 +23,11 @@
 #include <vector>
 
 #include "twistmocap/bus/participant.hpp"
-#include "twistmocap/core/body_model.hpp"
-#include "twistmocap/core/calibrator.hpp"
-#include "twistmocap/core/frame_assembler.hpp"
-#include "twistmocap/core/frame_solver.hpp"
-#include "twistmocap/core/sensor_map.hpp"
+#include "twistmocap/core/body/body_model.hpp"
+#include "twistmocap/core/calibration/calibrator.hpp"
+#include "twistmocap/core/assembly/frame_assembler.hpp"
+#include "twistmocap/core/frame/frame_solver.hpp"
+#include "twistmocap/core/body/sensor_map.hpp"
 #include "twistmocap/nodes/clock.hpp"
 
 namespace twistmocap::nodes {

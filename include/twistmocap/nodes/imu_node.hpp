@@ -24,12 +24,12 @@
 #include <vector>
 
 #include "twistmocap/bus/participant.hpp"
-#include "twistmocap/core/body_model.hpp"
-#include "twistmocap/core/motion.hpp"
-#include "twistmocap/core/noise_model.hpp"
-#include "twistmocap/core/offline_pipeline.hpp"
-#include "twistmocap/core/sensor_map.hpp"
-#include "twistmocap/core/sensor_placement.hpp"
+#include "twistmocap/core/body/body_model.hpp"
+#include "twistmocap/core/sim/motion.hpp"
+#include "twistmocap/core/sim/noise_model.hpp"
+#include "twistmocap/core/pipeline/offline_pipeline.hpp"
+#include "twistmocap/core/body/sensor_map.hpp"
+#include "twistmocap/core/sim/sensor_placement.hpp"
 #include "twistmocap/nodes/clock.hpp"
 
 namespace twistmocap::nodes {

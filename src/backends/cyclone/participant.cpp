@@ -298,6 +298,9 @@ class CycloneWriter final : public bus::Writer<Bus> {
   bool wait_for_matched(std::size_t count, std::chrono::milliseconds timeout) override {
     return match_.wait_for(count, timeout);
   }
+  bool wait_for_acknowledgments(std::chrono::milliseconds timeout) override {
+    return dds_wait_for_acks(writer_->get(), DDS_MSECS(timeout.count())) == DDS_RETCODE_OK;
+  }
   const std::string& topic_name() const override { return topic_name_; }
 
  private:

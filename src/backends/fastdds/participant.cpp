@@ -376,6 +376,9 @@ class FastWriter final : public bus::Writer<Bus> {
   bool wait_for_matched(std::size_t count, std::chrono::milliseconds timeout) override {
     return listener_.match.wait_for(count, timeout);
   }
+  bool wait_for_acknowledgments(std::chrono::milliseconds timeout) override {
+    return ok(writer_->wait_for_acknowledgments(to_duration(timeout)));
+  }
   const std::string& topic_name() const override { return topic_name_; }
 
  private:

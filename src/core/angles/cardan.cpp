@@ -1,6 +1,6 @@
-#include "twistmocap/core/cardan.hpp"
+#include "twistmocap/core/angles/cardan.hpp"
 
-#include "twistmocap/core/fast_atan2.hpp"
+#include "twistmocap/core/angles/fast_atan2.hpp"
 
 #include <cmath>
 #include <numbers>

@@ -1,7 +1,7 @@
 // The paper's inter-segment angles (§IV): angle between adjacent segments' long axes.
-#include "twistmocap/core/inter_segment_angles.hpp"
+#include "twistmocap/core/angles/inter_segment_angles.hpp"
 
-#include "twistmocap/core/fast_atan2.hpp"
+#include "twistmocap/core/angles/fast_atan2.hpp"
 
 #include <cmath>
 #include <numbers>

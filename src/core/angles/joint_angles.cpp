@@ -1,11 +1,11 @@
 // ISB joint angles (Wu et al. 2002, 2005; Grood & Suntay 1983). Sign table: docs/joint-angles.md.
-#include "twistmocap/core/joint_angles.hpp"
+#include "twistmocap/core/angles/joint_angles.hpp"
 
 #include <cmath>
 #include <numbers>
 
-#include "twistmocap/core/cardan.hpp"
-#include "twistmocap/core/isb.hpp"
+#include "twistmocap/core/angles/cardan.hpp"
+#include "twistmocap/core/angles/isb.hpp"
 
 namespace twistmocap {
 namespace {

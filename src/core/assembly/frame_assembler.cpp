@@ -1,4 +1,4 @@
-#include "twistmocap/core/frame_assembler.hpp"
+#include "twistmocap/core/assembly/frame_assembler.hpp"
 
 #include <algorithm>
 #include <cmath>

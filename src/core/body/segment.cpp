@@ -1,4 +1,4 @@
-#include "twistmocap/core/segment.hpp"
+#include "twistmocap/core/body/segment.hpp"
 
 namespace twistmocap {
 
@@ -16,7 +16,7 @@ std::optional<JointId> joint_from_name(std::string_view n) {
 
 }  // namespace twistmocap
 
-#include "twistmocap/core/sensor_map.hpp"
+#include "twistmocap/core/body/sensor_map.hpp"
 
 namespace twistmocap {
 

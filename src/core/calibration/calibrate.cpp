@@ -11,7 +11,7 @@
 #include <numbers>
 
 #include "calibration_detail.hpp"
-#include "twistmocap/core/calibrator.hpp"
+#include "twistmocap/core/calibration/calibrator.hpp"
 
 namespace twistmocap {
 

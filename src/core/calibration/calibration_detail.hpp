@@ -8,8 +8,8 @@
 
 #include <Eigen/Geometry>
 
-#include "twistmocap/core/segment.hpp"
-#include "twistmocap/core/sensor_map.hpp"
+#include "twistmocap/core/body/segment.hpp"
+#include "twistmocap/core/body/sensor_map.hpp"
 
 namespace twistmocap::detail {
 

@@ -3,7 +3,7 @@
 #include <utility>
 
 #include "calibration_detail.hpp"
-#include "twistmocap/core/calibrator.hpp"
+#include "twistmocap/core/calibration/calibrator.hpp"
 
 namespace twistmocap {
 

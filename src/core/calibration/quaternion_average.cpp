@@ -6,7 +6,7 @@
 #include <Eigen/Eigenvalues>
 
 #include "calibration_detail.hpp"
-#include "twistmocap/core/calibrator.hpp"
+#include "twistmocap/core/calibration/calibrator.hpp"
 
 namespace twistmocap {
 

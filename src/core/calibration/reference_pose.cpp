@@ -3,7 +3,7 @@
 #include <cmath>
 #include <numbers>
 
-#include "twistmocap/core/calibrator.hpp"
+#include "twistmocap/core/calibration/calibrator.hpp"
 
 namespace twistmocap {
 

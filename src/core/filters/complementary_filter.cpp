@@ -1,11 +1,11 @@
 // Adaptive-gain complementary filter after Tian, Wei, Tan (TNSRE 2013): gyro prediction, Gauss–Newton
 // acc/mag quaternion, fusion with a gain adapted to the dynamics. docs/filters.md has the details.
-#include "twistmocap/core/complementary_filter.hpp"
+#include "twistmocap/core/filters/complementary_filter.hpp"
 
 #include <algorithm>
 #include <cmath>
 
-#include "twistmocap/core/so3.hpp"
+#include "twistmocap/core/lie/so3.hpp"
 
 namespace twistmocap {
 

@@ -1,5 +1,5 @@
 // Madgwick's gradient-descent filter (report 2010, eqs. 25–34 and 42–46 for the magnetic reference).
-#include "twistmocap/core/madgwick_filter.hpp"
+#include "twistmocap/core/filters/madgwick_filter.hpp"
 
 #include <cmath>
 

@@ -1,5 +1,5 @@
 // BROAD's error metrics (Laidig et al. 2021), reimplemented from their definitions.
-#include "twistmocap/core/orientation_error.hpp"
+#include "twistmocap/core/filters/orientation_error.hpp"
 
 #include <cmath>
 #include <stdexcept>

@@ -1,5 +1,5 @@
 // Shared pieces of the orientation filters: frames, initial orientation, rest/bias, magnetic reference.
-#include "twistmocap/core/orientation_filter.hpp"
+#include "twistmocap/core/filters/orientation_filter.hpp"
 
 #include <algorithm>
 #include <cmath>

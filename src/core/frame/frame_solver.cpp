@@ -1,13 +1,13 @@
 // Calibrated sensor readings → one skeleton frame (frame_solver.hpp has the pipeline).
-#include "twistmocap/core/frame_solver.hpp"
+#include "twistmocap/core/frame/frame_solver.hpp"
 
 #include <cmath>
 #include <stdexcept>
 #include <string>
 
-#include "twistmocap/core/anthropometry.hpp"
-#include "twistmocap/core/forward_kinematics.hpp"
-#include "twistmocap/core/inter_segment_angles.hpp"
+#include "twistmocap/core/kinematics/anthropometry.hpp"
+#include "twistmocap/core/kinematics/forward_kinematics.hpp"
+#include "twistmocap/core/angles/inter_segment_angles.hpp"
 
 namespace twistmocap {
 namespace {

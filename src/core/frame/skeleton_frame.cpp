@@ -1,4 +1,4 @@
-#include "twistmocap/core/skeleton_frame.hpp"
+#include "twistmocap/core/frame/skeleton_frame.hpp"
 
 namespace twistmocap {
 

@@ -1,4 +1,4 @@
-#include "twistmocap/core/anthropometry.hpp"
+#include "twistmocap/core/kinematics/anthropometry.hpp"
 
 #include <cmath>
 #include <sstream>

@@ -1,4 +1,4 @@
-#include "twistmocap/core/forward_kinematics.hpp"
+#include "twistmocap/core/kinematics/forward_kinematics.hpp"
 
 namespace twistmocap {
 

@@ -1,4 +1,4 @@
-#include "twistmocap/core/rotation_chain.hpp"
+#include "twistmocap/core/kinematics/rotation_chain.hpp"
 
 #include <Eigen/Geometry>
 

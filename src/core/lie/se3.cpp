@@ -1,4 +1,4 @@
-#include "twistmocap/core/se3.hpp"
+#include "twistmocap/core/lie/se3.hpp"
 
 #include <cmath>
 

@@ -1,4 +1,4 @@
-#include "twistmocap/core/so3.hpp"
+#include "twistmocap/core/lie/so3.hpp"
 
 #include <cmath>
 

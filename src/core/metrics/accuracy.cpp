@@ -1,4 +1,4 @@
-#include "twistmocap/core/accuracy.hpp"
+#include "twistmocap/core/metrics/accuracy.hpp"
 
 #include <algorithm>
 #include <cmath>

@@ -1,14 +1,14 @@
 // Offline pipeline: filter → resample to frame times → calibrate → solve (offline_pipeline.hpp).
 
-#include "twistmocap/core/offline_pipeline.hpp"
+#include "twistmocap/core/pipeline/offline_pipeline.hpp"
 
 #include <algorithm>
 #include <cmath>
 #include <limits>
 #include <stdexcept>
 
-#include "twistmocap/core/inter_segment_angles.hpp"
-#include "twistmocap/core/joint_angles.hpp"
+#include "twistmocap/core/angles/inter_segment_angles.hpp"
+#include "twistmocap/core/angles/joint_angles.hpp"
 
 namespace twistmocap {
 

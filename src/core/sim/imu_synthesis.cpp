@@ -1,4 +1,4 @@
-#include "twistmocap/core/imu_synthesis.hpp"
+#include "twistmocap/core/sim/imu_synthesis.hpp"
 
 #include <algorithm>
 #include <cmath>

@@ -1,4 +1,4 @@
-#include "twistmocap/core/motion.hpp"
+#include "twistmocap/core/sim/motion.hpp"
 
 #include <algorithm>
 #include <cmath>

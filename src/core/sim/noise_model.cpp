@@ -1,4 +1,4 @@
-#include "twistmocap/core/noise_model.hpp"
+#include "twistmocap/core/sim/noise_model.hpp"
 
 #include <cmath>
 

@@ -1,4 +1,4 @@
-#include "twistmocap/core/sensor_placement.hpp"
+#include "twistmocap/core/sim/sensor_placement.hpp"
 
 #include <array>
 #include <cmath>

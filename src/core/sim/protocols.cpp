@@ -1,4 +1,4 @@
-#include "twistmocap/core/protocols.hpp"
+#include "twistmocap/core/sim/protocols.hpp"
 
 #include <algorithm>
 #include <cmath>

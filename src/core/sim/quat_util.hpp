@@ -5,7 +5,7 @@
 
 #include <Eigen/Geometry>
 
-#include "twistmocap/core/so3.hpp"
+#include "twistmocap/core/lie/so3.hpp"
 
 namespace twistmocap::sim_detail {
 

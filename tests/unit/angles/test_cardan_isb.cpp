@@ -7,8 +7,8 @@
 
 #include <Eigen/Geometry>
 
-#include "twistmocap/core/cardan.hpp"
-#include "twistmocap/core/isb.hpp"
+#include "twistmocap/core/angles/cardan.hpp"
+#include "twistmocap/core/angles/isb.hpp"
 
 using namespace twistmocap;
 

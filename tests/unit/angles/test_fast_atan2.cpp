@@ -5,7 +5,7 @@
 #include <numbers>
 #include <random>
 
-#include "twistmocap/core/fast_atan2.hpp"
+#include "twistmocap/core/angles/fast_atan2.hpp"
 
 using twistmocap::fast_atan2;
 

@@ -8,9 +8,9 @@
 
 #include <Eigen/Geometry>
 
-#include "twistmocap/core/inter_segment_angles.hpp"
-#include "twistmocap/core/isb.hpp"
-#include "twistmocap/core/joint_angles.hpp"
+#include "twistmocap/core/angles/inter_segment_angles.hpp"
+#include "twistmocap/core/angles/isb.hpp"
+#include "twistmocap/core/angles/joint_angles.hpp"
 
 using namespace twistmocap;
 

@@ -3,7 +3,7 @@
 #include <cmath>
 #include <limits>
 
-#include "twistmocap/core/frame_assembler.hpp"
+#include "twistmocap/core/assembly/frame_assembler.hpp"
 
 using namespace twistmocap;
 

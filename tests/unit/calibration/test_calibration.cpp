@@ -11,7 +11,7 @@
 #include <numbers>
 #include <random>
 
-#include "twistmocap/core/calibrator.hpp"
+#include "twistmocap/core/calibration/calibrator.hpp"
 
 using namespace twistmocap;
 

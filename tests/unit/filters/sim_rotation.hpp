@@ -8,8 +8,8 @@
 
 #include <Eigen/Geometry>
 
-#include "twistmocap/core/orientation_filter.hpp"
-#include "twistmocap/core/so3.hpp"
+#include "twistmocap/core/filters/orientation_filter.hpp"
+#include "twistmocap/core/lie/so3.hpp"
 
 namespace twistmocap::test {
 

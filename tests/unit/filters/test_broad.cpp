@@ -7,9 +7,9 @@
 #include <filesystem>
 #include <random>
 
-#include "twistmocap/core/complementary_filter.hpp"
-#include "twistmocap/core/madgwick_filter.hpp"
-#include "twistmocap/core/orientation_error.hpp"
+#include "twistmocap/core/filters/complementary_filter.hpp"
+#include "twistmocap/core/filters/madgwick_filter.hpp"
+#include "twistmocap/core/filters/orientation_error.hpp"
 #include "twistmocap/io/broad_hdf5.hpp"
 #include "twistmocap/io/error.hpp"
 

@@ -6,9 +6,9 @@
 #include <cstdio>
 
 #include "sim_rotation.hpp"
-#include "twistmocap/core/complementary_filter.hpp"
-#include "twistmocap/core/madgwick_filter.hpp"
-#include "twistmocap/core/orientation_error.hpp"
+#include "twistmocap/core/filters/complementary_filter.hpp"
+#include "twistmocap/core/filters/madgwick_filter.hpp"
+#include "twistmocap/core/filters/orientation_error.hpp"
 
 namespace twistmocap {
 namespace {

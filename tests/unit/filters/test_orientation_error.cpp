@@ -4,7 +4,7 @@
 #include <cmath>
 #include <random>
 
-#include "twistmocap/core/orientation_error.hpp"
+#include "twistmocap/core/filters/orientation_error.hpp"
 
 namespace twistmocap {
 namespace {

@@ -13,9 +13,9 @@
 
 #include <Eigen/Geometry>
 
-#include "twistmocap/core/anthropometry.hpp"
-#include "twistmocap/core/frame_solver.hpp"
-#include "twistmocap/core/joint_angles.hpp"
+#include "twistmocap/core/kinematics/anthropometry.hpp"
+#include "twistmocap/core/frame/frame_solver.hpp"
+#include "twistmocap/core/angles/joint_angles.hpp"
 
 // Counts heap allocations, to check that solve(…, frame&) allocates nothing.
 namespace {

@@ -5,7 +5,7 @@
 
 #include <string>
 
-#include "twistmocap/core/anthropometry.hpp"
+#include "twistmocap/core/kinematics/anthropometry.hpp"
 #include "twistmocap/io/body_model_yaml.hpp"
 #include "support/input_error.hpp"
 #include "twistmocap/io/error.hpp"

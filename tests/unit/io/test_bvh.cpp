@@ -6,9 +6,9 @@
 
 #include <gtest/gtest.h>
 
-#include "twistmocap/core/anthropometry.hpp"
-#include "twistmocap/core/imu_synthesis.hpp"
-#include "twistmocap/core/protocols.hpp"
+#include "twistmocap/core/kinematics/anthropometry.hpp"
+#include "twistmocap/core/sim/imu_synthesis.hpp"
+#include "twistmocap/core/sim/protocols.hpp"
 #include "twistmocap/io/bvh.hpp"
 #include "twistmocap/io/error.hpp"
 

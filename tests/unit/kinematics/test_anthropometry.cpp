@@ -7,7 +7,7 @@
 #include <limits>
 #include <stdexcept>
 
-#include "twistmocap/core/anthropometry.hpp"
+#include "twistmocap/core/kinematics/anthropometry.hpp"
 
 using namespace twistmocap;
 using S = SegmentId;

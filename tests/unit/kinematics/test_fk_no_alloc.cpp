@@ -6,8 +6,8 @@
 #include <cstdlib>
 #include <new>
 
-#include "twistmocap/core/anthropometry.hpp"
-#include "twistmocap/core/forward_kinematics.hpp"
+#include "twistmocap/core/kinematics/anthropometry.hpp"
+#include "twistmocap/core/kinematics/forward_kinematics.hpp"
 
 namespace {
 std::atomic<long> g_allocations{0};

@@ -9,9 +9,9 @@
 #include <string>
 #include <vector>
 
-#include "twistmocap/core/anthropometry.hpp"
-#include "twistmocap/core/forward_kinematics.hpp"
-#include "twistmocap/core/rotation_chain.hpp"
+#include "twistmocap/core/kinematics/anthropometry.hpp"
+#include "twistmocap/core/kinematics/forward_kinematics.hpp"
+#include "twistmocap/core/kinematics/rotation_chain.hpp"
 
 using namespace twistmocap;
 using S = SegmentId;

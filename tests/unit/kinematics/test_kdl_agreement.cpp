@@ -7,9 +7,9 @@
 #include <random>
 
 #include "kdl_body.hpp"
-#include "twistmocap/core/anthropometry.hpp"
-#include "twistmocap/core/forward_kinematics.hpp"
-#include "twistmocap/core/rotation_chain.hpp"
+#include "twistmocap/core/kinematics/anthropometry.hpp"
+#include "twistmocap/core/kinematics/forward_kinematics.hpp"
+#include "twistmocap/core/kinematics/rotation_chain.hpp"
 
 using namespace twistmocap;
 

@@ -11,8 +11,8 @@
 
 #include <unsupported/Eigen/MatrixFunctions>
 
-#include "twistmocap/core/se3.hpp"
-#include "twistmocap/core/so3.hpp"
+#include "twistmocap/core/lie/se3.hpp"
+#include "twistmocap/core/lie/so3.hpp"
 
 using namespace twistmocap;
 

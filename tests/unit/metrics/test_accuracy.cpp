@@ -3,7 +3,7 @@
 #include <cmath>
 #include <limits>
 
-#include "twistmocap/core/accuracy.hpp"
+#include "twistmocap/core/metrics/accuracy.hpp"
 
 using namespace twistmocap;
 

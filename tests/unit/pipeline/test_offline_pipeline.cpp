@@ -9,14 +9,14 @@
 
 #include <gtest/gtest.h>
 
-#include "twistmocap/core/accuracy.hpp"
-#include "twistmocap/core/anthropometry.hpp"
-#include "twistmocap/core/imu_synthesis.hpp"
-#include "twistmocap/core/joint_angles.hpp"
-#include "twistmocap/core/noise_model.hpp"
-#include "twistmocap/core/offline_pipeline.hpp"
-#include "twistmocap/core/protocols.hpp"
-#include "twistmocap/core/sensor_placement.hpp"
+#include "twistmocap/core/metrics/accuracy.hpp"
+#include "twistmocap/core/kinematics/anthropometry.hpp"
+#include "twistmocap/core/sim/imu_synthesis.hpp"
+#include "twistmocap/core/angles/joint_angles.hpp"
+#include "twistmocap/core/sim/noise_model.hpp"
+#include "twistmocap/core/pipeline/offline_pipeline.hpp"
+#include "twistmocap/core/sim/protocols.hpp"
+#include "twistmocap/core/sim/sensor_placement.hpp"
 
 namespace twistmocap {
 namespace {

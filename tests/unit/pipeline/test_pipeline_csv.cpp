@@ -6,9 +6,9 @@
 
 #include <gtest/gtest.h>
 
-#include "twistmocap/core/anthropometry.hpp"
-#include "twistmocap/core/joint_angles.hpp"
-#include "twistmocap/core/offline_pipeline.hpp"
+#include "twistmocap/core/kinematics/anthropometry.hpp"
+#include "twistmocap/core/angles/joint_angles.hpp"
+#include "twistmocap/core/pipeline/offline_pipeline.hpp"
 #include "twistmocap/io/csv.hpp"
 #include "twistmocap/io/error.hpp"
 #include "twistmocap/io/recording_meta.hpp"

@@ -6,10 +6,10 @@
 
 #include <gtest/gtest.h>
 
-#include "twistmocap/core/anthropometry.hpp"
-#include "twistmocap/core/calibration.hpp"
-#include "twistmocap/core/imu_synthesis.hpp"
-#include "twistmocap/core/protocols.hpp"
+#include "twistmocap/core/kinematics/anthropometry.hpp"
+#include "twistmocap/core/calibration/calibration.hpp"
+#include "twistmocap/core/sim/imu_synthesis.hpp"
+#include "twistmocap/core/sim/protocols.hpp"
 
 using namespace twistmocap;
 

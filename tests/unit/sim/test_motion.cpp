@@ -5,10 +5,10 @@
 
 #include <gtest/gtest.h>
 
-#include "twistmocap/core/anthropometry.hpp"
-#include "twistmocap/core/calibrator.hpp"
-#include "twistmocap/core/motion.hpp"
-#include "twistmocap/core/protocols.hpp"
+#include "twistmocap/core/kinematics/anthropometry.hpp"
+#include "twistmocap/core/calibration/calibrator.hpp"
+#include "twistmocap/core/sim/motion.hpp"
+#include "twistmocap/core/sim/protocols.hpp"
 
 using namespace twistmocap;
 

@@ -4,10 +4,10 @@
 
 #include <gtest/gtest.h>
 
-#include "twistmocap/core/anthropometry.hpp"
-#include "twistmocap/core/calibrator.hpp"
-#include "twistmocap/core/imu_synthesis.hpp"
-#include "twistmocap/core/protocols.hpp"
+#include "twistmocap/core/kinematics/anthropometry.hpp"
+#include "twistmocap/core/calibration/calibrator.hpp"
+#include "twistmocap/core/sim/imu_synthesis.hpp"
+#include "twistmocap/core/sim/protocols.hpp"
 
 using namespace twistmocap;
 

@@ -15,7 +15,7 @@
 
 #include <Eigen/Core>
 
-#include "twistmocap/core/segment.hpp"
+#include "twistmocap/core/body/segment.hpp"
 
 namespace twistmocap {
 

@@ -18,8 +18,8 @@
 #include <string>
 #include <vector>
 
-#include "twistmocap/core/body_model.hpp"
-#include "twistmocap/core/segment.hpp"
+#include "twistmocap/core/body/body_model.hpp"
+#include "twistmocap/core/body/segment.hpp"
 
 namespace twistmocap {
 

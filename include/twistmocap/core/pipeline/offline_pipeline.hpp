@@ -17,15 +17,16 @@
 
 #include <Eigen/Geometry>
 
-#include "twistmocap/core/body_model.hpp"
-#include "twistmocap/core/calibrator.hpp"
-#include "twistmocap/core/complementary_filter.hpp"
-#include "twistmocap/core/frame_solver.hpp"
-#include "twistmocap/core/madgwick_filter.hpp"
-#include "twistmocap/core/motion.hpp"
-#include "twistmocap/core/orientation_filter.hpp"
-#include "twistmocap/core/sensor_map.hpp"
-#include "twistmocap/core/skeleton_frame.hpp"
+#include "twistmocap/core/body/body_model.hpp"
+#include "twistmocap/core/calibration/calibrator.hpp"
+#include "twistmocap/core/filters/complementary_filter.hpp"
+#include "twistmocap/core/filters/filter_kind.hpp"
+#include "twistmocap/core/frame/frame_solver.hpp"
+#include "twistmocap/core/filters/madgwick_filter.hpp"
+#include "twistmocap/core/sim/motion.hpp"
+#include "twistmocap/core/filters/orientation_filter.hpp"
+#include "twistmocap/core/body/sensor_map.hpp"
+#include "twistmocap/core/frame/skeleton_frame.hpp"
 
 namespace twistmocap {
 
@@ -41,11 +42,6 @@ struct QuaternionStream {
   SensorId sensor = 0;
   std::vector<std::int64_t> t_ns;
   std::vector<Eigen::Quaterniond> earth_R_sensor;  ///< same length as t_ns
-};
-
-enum class FilterKind : std::uint8_t {
-  Tian,      ///< adaptive-gain complementary filter (complementary_filter.hpp), the paper's [10]
-  Madgwick,  ///< Madgwick's gradient-descent filter (madgwick_filter.hpp)
 };
 
 struct OfflinePipelineParams {

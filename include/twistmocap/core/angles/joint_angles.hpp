@@ -22,8 +22,8 @@
 
 #include <Eigen/Geometry>
 
-#include "twistmocap/core/forward_kinematics.hpp"
-#include "twistmocap/core/segment.hpp"
+#include "twistmocap/core/kinematics/forward_kinematics.hpp"
+#include "twistmocap/core/body/segment.hpp"
 
 namespace twistmocap {
 

@@ -11,7 +11,7 @@
 
 #include <Eigen/Geometry>
 
-#include "twistmocap/core/forward_kinematics.hpp"
+#include "twistmocap/core/kinematics/forward_kinematics.hpp"
 
 namespace twistmocap {
 

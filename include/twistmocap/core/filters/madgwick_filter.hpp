@@ -6,7 +6,7 @@
 // Added around it, shared with the complementary filter: gyro bias learned at rest, acceleration and
 // magnetic disturbance rejection, and a 6D mode (no magnetometer, heading free).
 
-#include "twistmocap/core/orientation_filter.hpp"
+#include "twistmocap/core/filters/orientation_filter.hpp"
 
 namespace twistmocap {
 

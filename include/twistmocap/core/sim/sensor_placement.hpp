@@ -8,8 +8,8 @@
 
 #include <Eigen/Geometry>
 
-#include "twistmocap/core/body_model.hpp"
-#include "twistmocap/core/sensor_map.hpp"
+#include "twistmocap/core/body/body_model.hpp"
+#include "twistmocap/core/body/sensor_map.hpp"
 
 namespace twistmocap {
 

@@ -9,8 +9,8 @@
 
 #include <Eigen/Geometry>
 
-#include "twistmocap/core/forward_kinematics.hpp"
-#include "twistmocap/core/se3.hpp"
+#include "twistmocap/core/kinematics/forward_kinematics.hpp"
+#include "twistmocap/core/lie/se3.hpp"
 
 namespace twistmocap {
 

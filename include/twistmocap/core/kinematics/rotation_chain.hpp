@@ -8,9 +8,9 @@
 
 #include <array>
 
-#include "twistmocap/core/anthropometry.hpp"
-#include "twistmocap/core/body_model.hpp"
-#include "twistmocap/core/forward_kinematics.hpp"
+#include "twistmocap/core/kinematics/anthropometry.hpp"
+#include "twistmocap/core/body/body_model.hpp"
+#include "twistmocap/core/kinematics/forward_kinematics.hpp"
 
 namespace twistmocap {
 

@@ -12,12 +12,12 @@
 
 #include <Eigen/Core>
 
-#include "twistmocap/core/forward_kinematics.hpp"
-#include "twistmocap/core/inter_segment_angles.hpp"
-#include "twistmocap/core/joint_angles.hpp"
-#include "twistmocap/core/se3.hpp"
-#include "twistmocap/core/segment.hpp"
-#include "twistmocap/core/sensor_map.hpp"
+#include "twistmocap/core/kinematics/forward_kinematics.hpp"
+#include "twistmocap/core/angles/inter_segment_angles.hpp"
+#include "twistmocap/core/angles/joint_angles.hpp"
+#include "twistmocap/core/lie/se3.hpp"
+#include "twistmocap/core/body/segment.hpp"
+#include "twistmocap/core/body/sensor_map.hpp"
 
 namespace twistmocap {
 

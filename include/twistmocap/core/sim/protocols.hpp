@@ -11,7 +11,7 @@
 
 #include <Eigen/Core>
 
-#include "twistmocap/core/motion.hpp"
+#include "twistmocap/core/sim/motion.hpp"
 
 namespace twistmocap {
 

@@ -11,7 +11,7 @@
 
 #include <Eigen/Geometry>
 
-#include "twistmocap/core/sensor_map.hpp"
+#include "twistmocap/core/body/sensor_map.hpp"
 
 namespace twistmocap {
 

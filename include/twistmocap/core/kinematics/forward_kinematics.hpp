@@ -8,8 +8,8 @@
 
 #include <Eigen/Geometry>
 
-#include "twistmocap/core/body_model.hpp"
-#include "twistmocap/core/se3.hpp"
+#include "twistmocap/core/body/body_model.hpp"
+#include "twistmocap/core/lie/se3.hpp"
 
 namespace twistmocap {
 

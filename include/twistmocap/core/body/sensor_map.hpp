@@ -6,7 +6,7 @@
 #include <cstdint>
 #include <optional>
 
-#include "twistmocap/core/segment.hpp"
+#include "twistmocap/core/body/segment.hpp"
 
 namespace twistmocap {
 

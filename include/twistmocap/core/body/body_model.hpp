@@ -13,8 +13,8 @@
 
 #include <Eigen/Core>
 
-#include "twistmocap/core/se3.hpp"
-#include "twistmocap/core/segment.hpp"
+#include "twistmocap/core/lie/se3.hpp"
+#include "twistmocap/core/body/segment.hpp"
 
 namespace twistmocap {
 

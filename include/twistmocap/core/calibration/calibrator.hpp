@@ -30,9 +30,9 @@
 
 #include <Eigen/Geometry>
 
-#include "twistmocap/core/calibration.hpp"
-#include "twistmocap/core/segment.hpp"
-#include "twistmocap/core/sensor_map.hpp"
+#include "twistmocap/core/calibration/calibration.hpp"
+#include "twistmocap/core/body/segment.hpp"
+#include "twistmocap/core/body/sensor_map.hpp"
 
 namespace twistmocap {
 

@@ -19,11 +19,11 @@
 
 #include <Eigen/Geometry>
 
-#include "twistmocap/core/body_model.hpp"
-#include "twistmocap/core/calibration.hpp"
-#include "twistmocap/core/joint_angles.hpp"
-#include "twistmocap/core/sensor_map.hpp"
-#include "twistmocap/core/skeleton_frame.hpp"
+#include "twistmocap/core/body/body_model.hpp"
+#include "twistmocap/core/calibration/calibration.hpp"
+#include "twistmocap/core/angles/joint_angles.hpp"
+#include "twistmocap/core/body/sensor_map.hpp"
+#include "twistmocap/core/frame/skeleton_frame.hpp"
 
 namespace twistmocap {
 

@@ -19,10 +19,10 @@
 
 #include <Eigen/Geometry>
 
-#include "twistmocap/core/body_model.hpp"
-#include "twistmocap/core/motion.hpp"
-#include "twistmocap/core/noise_model.hpp"
-#include "twistmocap/core/sensor_placement.hpp"
+#include "twistmocap/core/body/body_model.hpp"
+#include "twistmocap/core/sim/motion.hpp"
+#include "twistmocap/core/sim/noise_model.hpp"
+#include "twistmocap/core/sim/sensor_placement.hpp"
 
 namespace twistmocap {
 

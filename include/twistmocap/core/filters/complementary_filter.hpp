@@ -9,7 +9,7 @@
 // the rotation rate is high (the accelerometer then sees more than gravity). docs/filters.md says
 // exactly which parts are the paper's and which are our reading of it.
 
-#include "twistmocap/core/orientation_filter.hpp"
+#include "twistmocap/core/filters/orientation_filter.hpp"
 
 namespace twistmocap {
 
