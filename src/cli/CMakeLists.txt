@@ -7,3 +7,7 @@ target_sources(twistmocap PRIVATE cmd_simulate.cpp cmd_process.cpp cmd_evaluate.
 target_sources(twistmocap PRIVATE bus_cli_options.cpp cmd_imu.cpp cmd_fusion.cpp cmd_echo.cpp)
 target_link_libraries(twistmocap PRIVATE twistmocap_nodes twistmocap_dds)
 target_sources(twistmocap PRIVATE child_process.cpp cmd_demo.cpp cmd_bench.cpp cmd_command.cpp)
+# JSON in and out, and formatted text (GCC 12 has no <format>).
+find_package(nlohmann_json 3 REQUIRED)
+find_package(fmt REQUIRED)
+target_link_libraries(twistmocap PRIVATE nlohmann_json::nlohmann_json fmt::fmt)
