@@ -123,7 +123,7 @@ BodyModel load_body(const std::string& body_file, double height_m) {
 
 SensorMap load_sensors(const std::string& sensors_file) {
   if (!sensors_file.empty()) return io::load_sensor_map(sensors_file);
-  return nodes::default_sensor_map();
+  return default_sensor_map();
 }
 
 std::vector<std::uint32_t> parse_id_list(const std::vector<std::string>& items) {

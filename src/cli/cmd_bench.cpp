@@ -159,7 +159,7 @@ int run_load(bus::Vendor vendor, int domain, int subjects, double duration_s) {
   // Precompute one subject's 40 Hz quaternions (noise-free: the load is what is measured).
   const BodyModel model = make_body_model(1.75);
   const auto motion = make_builtin_motion("upper_limb");
-  const auto mounts = nodes::make_mounts(model, nodes::default_sensor_map(), Placement::Tidy);
+  const auto mounts = make_mounts(model, default_sensor_map(), Placement::Tidy);
   ImuSimParams sp;
   sp.rate_hz = 40.0;
   ImuSimulator sim(model, *motion, mounts, sp);

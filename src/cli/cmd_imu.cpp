@@ -88,7 +88,7 @@ int run_imu(const ImuOptions& o) {
   p.source = o.source == "quaternion" ? nodes::ImuSource::Quaternion : nodes::ImuSource::Raw;
   p.publish_rate_hz = o.rate_hz;
   p.raw_rate_hz = o.raw_rate_hz;
-  p.filter = o.filter == "complementary" ? nodes::OnboardFilter::Complementary : nodes::OnboardFilter::Madgwick;
+  p.filter = o.filter == "complementary" ? FilterKind::Tian : FilterKind::Madgwick;
   p.use_magnetometer = !o.six_d;
   p.publish_raw = o.publish_raw;
   const std::string noise_name = o.noise.empty() ? (p.source == nodes::ImuSource::Raw ? "mpu9250_cal" : "none") : o.noise;
@@ -110,7 +110,7 @@ int run_imu(const ImuOptions& o) {
   if (o.epoch_ns >= 0) p.motion_epoch_ns = o.epoch_ns;
   p.wait_for_readers = o.wait_readers;
   p.wait_for_readers_timeout_s = o.wait_timeout_s;
-  const auto mounts = nodes::make_mounts(*model, map, o.placement == "random" ? Placement::Random : Placement::Tidy,
+  const auto mounts = make_mounts(*model, map, o.placement == "random" ? Placement::Random : Placement::Tidy,
                                          o.seed, o.random_headings);
 
   const bus::BusOptions bo = to_bus_options(o.bus, "twistmocap_imu_" + std::to_string(o.subject));

@@ -40,3 +40,6 @@ add_test(NAME nodes_command_cli_test
 set_tests_properties(nodes_command_cli_test PROPERTIES LABELS dds TIMEOUT 120
   ENVIRONMENT "CYCLONEDDS_URI=;TWISTMOCAP_DDS="
   ENVIRONMENT_MODIFICATION "FASTRTPS_DEFAULT_PROFILES_FILE=unset:")
+
+# The fusion node's logic on a fake participant (tests/support/fake_participant.hpp): no DDS.
+twistmocap_unit_test(nodes_fusion_node_test SOURCES fusion_node_test.cpp LIBS twistmocap_nodes)

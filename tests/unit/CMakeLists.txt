@@ -1,3 +1,3 @@
-foreach(area lie body kinematics calibration angles frame assembly metrics sim filters io cli pipeline)
+foreach(area lie body kinematics calibration angles frame assembly fusion metrics sim filters io cli pipeline)
   add_subdirectory(${area})
 endforeach()

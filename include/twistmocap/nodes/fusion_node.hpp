@@ -7,6 +7,9 @@
 // Skeleton (exclusive ownership, strength settable for hot standby), Calibration (transient
 // local, on every new calibration) and Status (~2 Hz and on change).
 //
+// The logic is core's SubjectFusion (one per subject); this class enqueues, converts
+// (fusion_messages.hpp) and writes.
+//
 // Threading: the middleware callbacks only convert and enqueue; run() (the caller's thread,
 // or start()'s owned thread) does all computation and publishing. stop() is thread-safe.
 
@@ -24,10 +27,8 @@
 
 #include "twistmocap/bus/participant.hpp"
 #include "twistmocap/core/body/body_model.hpp"
-#include "twistmocap/core/calibration/calibrator.hpp"
-#include "twistmocap/core/assembly/frame_assembler.hpp"
-#include "twistmocap/core/frame/frame_solver.hpp"
 #include "twistmocap/core/body/sensor_map.hpp"
+#include "twistmocap/core/fusion/subject_fusion.hpp"
 #include "twistmocap/nodes/clock.hpp"
 
 namespace twistmocap::nodes {
@@ -77,7 +78,11 @@ class FusionNode {
   FusionNode(const FusionNode&) = delete;
   FusionNode& operator=(const FusionNode&) = delete;
 
+  /// Until stop(): waits for input or the next deadline, then spin_once().
   void run();
+  /// Processes the input queued so far and everything due at clock(), on the caller's thread,
+  /// then returns (tests with a manual clock; an embedding loop). Not while run() is running.
+  void spin_once();
   void start();
   void stop();
   void join();

@@ -1,6 +1,7 @@
 #pragma once
 // The IMU node: publishes the orientation samples of one subject's sensors on twistmocap/imu,
-// in real time at 40 Hz, from the simulator (DESIGN §1):
+// in real time at 40 Hz, from a source (imu_sources.hpp): the simulator (DESIGN §1) or a
+// recording. Simulated:
 //   Source::Raw        gyro/acc/mag simulated at raw_rate_hz (a multiple of 40 Hz) with a noise
 //                      profile → the onboard orientation filter per sensor → its quaternion and
 //                      health flags every 25 ms (optionally with the newest raw reading);
@@ -25,24 +26,24 @@
 
 #include "twistmocap/bus/participant.hpp"
 #include "twistmocap/core/body/body_model.hpp"
+#include "twistmocap/core/body/sensor_map.hpp"
+#include "twistmocap/core/filters/filter_kind.hpp"
 #include "twistmocap/core/sim/motion.hpp"
 #include "twistmocap/core/sim/noise_model.hpp"
-#include "twistmocap/core/pipeline/offline_pipeline.hpp"
-#include "twistmocap/core/body/sensor_map.hpp"
 #include "twistmocap/core/sim/sensor_placement.hpp"
 #include "twistmocap/nodes/clock.hpp"
+#include "twistmocap/nodes/imu_sources.hpp"
 
 namespace twistmocap::nodes {
 
 enum class ImuSource : std::uint8_t { Raw, Quaternion };
-enum class OnboardFilter : std::uint8_t { Madgwick, Complementary };
 
 struct ImuNodeParams {
   std::uint32_t subject_id = 1;
   ImuSource source = ImuSource::Raw;
   double publish_rate_hz = 40.0;        ///< sample rate on the bus [Hz]
   double raw_rate_hz = 200.0;           ///< Raw: simulated raw rate, an integer multiple of publish_rate_hz [Hz]
-  OnboardFilter filter = OnboardFilter::Madgwick;
+  FilterKind filter = FilterKind::Madgwick;  ///< Raw: the onboard orientation filter
   bool use_magnetometer = true;         ///< Raw: 9D filter (false: 6D, heading drifts freely)
   bool publish_raw = false;             ///< Raw: also send the newest gyro/acc/mag reading
   NoiseProfile noise = NoiseProfile{"none", "", {}, {}, {}};  ///< Raw only
@@ -79,17 +80,20 @@ struct ImuNodeCounters {
 
 class ImuNode {
  public:
-  /// model and motion are shared (the motion must be const-thread-safe: MotionSource is).
-  /// mounts: where each sensor sits (make_mounts). Throws std::invalid_argument for bad
-  /// params (rates, unknown only_sensors id) and BusError when the writer cannot be created.
+  /// Publishes what `source` reports. Of params, the source's own fields (source, rates,
+  /// filter, noise, seed) are not used. Throws std::invalid_argument for bad params (unknown
+  /// only_sensors / stop_sensor id, duration ≤ 0) and BusError when the writer cannot be made.
+  ImuNode(bus::Participant& participant, std::unique_ptr<ImuSampleSource> source, ImuNodeParams params,
+          Clock clock = realtime_ns);
+  /// A SimulatedImuSource from params. model and motion are shared (the motion must be
+  /// const-thread-safe: MotionSource is). mounts: where each sensor sits (make_mounts).
   ImuNode(bus::Participant& participant, std::shared_ptr<const BodyModel> model,
           std::shared_ptr<const MotionSource> motion, std::vector<SensorMount> mounts, ImuNodeParams params,
           Clock clock = realtime_ns);
-  /// Replay of recorded streams (io/sensor_streams_csv.hpp: quaternions.csv or raw.csv; give one
-  /// of the two). Stamps are shifted so the recording starts at the first tick; each tick
-  /// publishes, per sensor, the recorded quaternion slerped to the tick time (Quaternion), or
-  /// the onboard filter's output after every raw sample up to it (Raw). source/raw_rate/noise
-  /// of params are ignored; loop and duration apply.
+  /// A ReplayImuSource: recorded streams (io/sensor_streams_csv.hpp: quaternions.csv or raw.csv;
+  /// give one of the two). Stamps are shifted so the recording starts at the first tick; each
+  /// tick publishes, per sensor, the recorded quaternion slerped to the tick time, or the
+  /// onboard filter's output after every raw sample up to it. loop and duration apply.
   ImuNode(bus::Participant& participant, std::vector<QuaternionStream> quaternions, std::vector<RawStream> raw,
           ImuNodeParams params, Clock clock = realtime_ns);
   ~ImuNode();
@@ -111,15 +115,13 @@ class ImuNode {
   /// The sensor stamps' period [ns] (25 ms at 40 Hz).
   std::int64_t period_ns() const { return period_ns_; }
   ImuNodeCounters counters() const;
-  const std::vector<SensorMount>& mounts() const { return mounts_; }
+  const std::vector<SensorMount>& mounts() const { return source_->mounts(); }
   const ImuNodeParams& params() const { return params_; }
 
  private:
   struct Impl;
-  /// Replay: fills the tick's samples at recording time rec_start + offset; false past the end.
-  bool advance_replay(std::int64_t offset_ns);
   std::unique_ptr<Impl> impl_;
-  std::vector<SensorMount> mounts_;
+  std::unique_ptr<ImuSampleSource> source_;
   ImuNodeParams params_;
   Clock clock_;
   std::int64_t period_ns_;
@@ -129,14 +131,5 @@ class ImuNode {
   std::condition_variable cv_;
   std::thread thread_;
 };
-
-/// Mounts for every sensor of `map` on `model`: tidy or random placement (seeded), sensor ids
-/// from the map. random_heading_offsets: each sensor's earth frame gets its own heading (what
-/// 6D filters report; only meaningful with Source::Quaternion or a 6D filter).
-std::vector<SensorMount> make_mounts(const BodyModel& model, const SensorMap& map, Placement placement,
-                                     std::uint64_t seed = 1, bool random_heading_offsets = false);
-
-/// The built-in full-body map: sensor ids 1–15 in SegmentId order (config/sensors/full_body.yaml).
-SensorMap default_sensor_map();
 
 }  // namespace twistmocap::nodes

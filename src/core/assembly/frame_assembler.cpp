@@ -38,12 +38,10 @@ FrameAssembler::FrameAssembler(std::vector<SensorId> expected, FrameAssemblerPar
     : expected_(std::move(expected)),
       params_(params),
       period_ns_(static_cast<std::int64_t>(std::llround(1e9 / params.frame_rate_hz))),
-      buffers_(expected_.size()),
-      counters_(expected_.size() + 1) {}
+      buffers_(expected_.size()) {}
 
 void FrameAssembler::reset() {
   buffers_.assign(expected_.size(), Buffer{});
-  counters_.assign(expected_.size() + 1, SensorCounters{});
   next_frame_ns_.reset();
   sequence_ = 0;
   incomplete_ = 0;
@@ -59,25 +57,24 @@ SampleVerdict FrameAssembler::add(SensorId sensor, std::uint64_t seq, std::int64
                                   std::int64_t publish_ns, const Eigen::Quaterniond& q,
                                   std::int64_t now_ns) {
   const auto i = slot(sensor);
-  auto verdict = [&](SampleVerdict v) {
-    counters_[i ? *i : expected_.size()].by_verdict[static_cast<std::size_t>(v)]++;
-    return v;
-  };
-  if (!i) return verdict(SampleVerdict::UnknownSensor);
-  if (!q.coeffs().allFinite()) return verdict(SampleVerdict::NonFinite);
-  if (std::abs(q.norm() - 1.0) > params_.unit_norm_tolerance) return verdict(SampleVerdict::NonUnit);
-  if (stamp_ns > now_ns + params_.future_tolerance_ns) return verdict(SampleVerdict::FutureStamp);
+  if (!i) return SampleVerdict::UnknownSensor;
+  switch (check_unit_quaternion(q, params_.unit_norm_tolerance)) {
+    case QuaternionCheck::NonFinite: return SampleVerdict::NonFinite;
+    case QuaternionCheck::NonUnit: return SampleVerdict::NonUnit;
+    case QuaternionCheck::Unit: break;
+  }
+  if (stamp_ns > now_ns + params_.future_tolerance_ns) return SampleVerdict::FutureStamp;
   Buffer& b = buffers_[*i];
   if (b.last_seq) {
-    if (seq == *b.last_seq) return verdict(SampleVerdict::Duplicate);
-    if (seq < *b.last_seq || stamp_ns <= b.newest().stamp_ns) return verdict(SampleVerdict::OutOfOrder);
+    if (seq == *b.last_seq) return SampleVerdict::Duplicate;
+    if (seq < *b.last_seq || stamp_ns <= b.newest().stamp_ns) return SampleVerdict::OutOfOrder;
   }
   b.head = b.count == 0 ? 0 : (b.head + 1) % kDepth;
   b.ring[b.head] = Sample{stamp_ns, publish_ns, q.normalized()};
   if (b.count < kDepth) ++b.count;
   b.last_seq = seq;
   if (!next_frame_ns_) next_frame_ns_ = ceil_to_grid(stamp_ns, period_ns_);
-  return verdict(SampleVerdict::Accepted);
+  return SampleVerdict::Accepted;
 }
 
 AssembledReading FrameAssembler::read(std::size_t i, std::int64_t t) const {

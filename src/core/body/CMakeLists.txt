@@ -1,1 +1,1 @@
-target_sources(twistmocap_core PRIVATE segment.cpp)
+target_sources(twistmocap_core PRIVATE segment.cpp sensor_map.cpp)

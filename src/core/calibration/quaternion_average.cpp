@@ -17,13 +17,11 @@ QuaternionMean average_quaternions(const std::vector<Eigen::Quaterniond>& sample
   std::vector<Eigen::Quaterniond> valid;
   valid.reserve(samples.size());
   for (const auto& q : samples) {
-    const Eigen::Vector4d c = q.coeffs();
-    const double n = c.norm();
-    if (!c.allFinite() || !(std::abs(n - 1.0) <= unit_norm_tolerance)) {
+    if (check_unit_quaternion(q, unit_norm_tolerance) != QuaternionCheck::Unit) {
       ++out.rejected;
       continue;
     }
-    const Eigen::Vector4d u = c / n;
+    const Eigen::Vector4d u = q.coeffs().normalized();
     M.noalias() += u * u.transpose();  // q qᵀ: the same for q and −q
     valid.emplace_back(u);  // Quaterniond(Vector4d) takes coeffs in storage order x,y,z,w
   }

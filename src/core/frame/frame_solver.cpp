@@ -68,15 +68,10 @@ void FrameSolver::solve(std::int64_t stamp_ns, std::span<const SensorReading> re
       continue;
     }
     seen[s] = true;
-    if (!finite(r.earth_R_sensor)) {
-      reason[s] = Reason::NonFinite;
-      out.rejected.push(r.sensor, Reason::NonFinite);
-      continue;
-    }
-    const double n = r.earth_R_sensor.norm();
-    if (!(std::abs(n - 1.0) <= params_.unit_norm_tolerance) || n < 1e-6) {
-      reason[s] = Reason::NonUnit;
-      out.rejected.push(r.sensor, Reason::NonUnit);
+    if (const QuaternionCheck c = check_unit_quaternion(r.earth_R_sensor, params_.unit_norm_tolerance);
+        c != QuaternionCheck::Unit) {
+      reason[s] = c == QuaternionCheck::NonFinite ? Reason::NonFinite : Reason::NonUnit;
+      out.rejected.push(r.sensor, reason[s]);
       continue;
     }
     if (!calibrated_[s]) {
@@ -84,8 +79,7 @@ void FrameSolver::solve(std::int64_t stamp_ns, std::span<const SensorReading> re
       out.rejected.push(r.sensor, Reason::NotCalibrated);
       continue;
     }
-    Eigen::Quaterniond earth_R_sensor = r.earth_R_sensor;
-    earth_R_sensor.coeffs() *= 1.0 / n;
+    const Eigen::Quaterniond earth_R_sensor = r.earth_R_sensor.normalized();
     // A product of unit quaternions: unit to rounding, no need to renormalise (nothing accumulates).
     world_R[s] = Calibration::segment_orientation(*calibration_.segments[s], earth_R_sensor);
     measured[s] = true;

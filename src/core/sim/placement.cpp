@@ -108,4 +108,18 @@ SensorMap sensor_map(const std::vector<SensorMount>& mounts) {
   return map;
 }
 
+std::vector<SensorMount> make_mounts(const BodyModel& model, const SensorMap& map, Placement placement,
+                                     std::uint64_t seed, bool random_heading_offsets) {
+  PlacementParams p;
+  p.kind = placement;
+  p.seed = seed;
+  p.random_heading_offsets = random_heading_offsets;
+  for (std::size_t s = 0; s < kSegmentCount; ++s)
+    if (map.sensor_on(static_cast<SegmentId>(s))) p.segments.push_back(static_cast<SegmentId>(s));
+  if (p.segments.empty()) return {};
+  auto mounts = make_placement(model, p);
+  for (auto& m : mounts) m.sensor = *map.sensor_on(m.segment);
+  return mounts;
+}
+
 }  // namespace twistmocap

@@ -5,8 +5,9 @@
 // stopped reporting are flagged stale, never silently held forever.
 //
 // Input is checked here, once, for every sample: non-finite or non-unit quaternions, unknown
-// sensors, duplicate or out-of-order sequence numbers and stamps from the future are counted
-// and rejected, never fused. Time comes in as arguments (sensor stamps and the caller's `now`);
+// sensors, duplicate or out-of-order sequence numbers and stamps from the future are rejected,
+// never fused; the verdict goes back to the caller, who keeps the health counts
+// (SubjectFusion's SensorHealth). Time comes in as arguments (sensor stamps and the caller's `now`);
 // the class reads no clock, starts no thread and allocates nothing per sample.
 
 #include <array>
@@ -17,6 +18,7 @@
 #include <Eigen/Geometry>
 
 #include "twistmocap/core/body/sensor_map.hpp"
+#include "twistmocap/core/lie/unit_quaternion.hpp"
 
 namespace twistmocap {
 
@@ -26,7 +28,7 @@ struct FrameAssemblerParams {
   std::int64_t stale_after_ns = 50'000'000;   ///< a sensor whose newest sample is older than this at
                                               ///< frame time is stale (2 periods = the IMU topic's deadline) [ns]
   std::int64_t future_tolerance_ns = 200'000'000;  ///< samples stamped further ahead of `now` are rejected [ns]
-  double unit_norm_tolerance = 1e-2;          ///< |‖q‖ − 1| above this is rejected as non-unit
+  double unit_norm_tolerance = kUnitNormTolerance;  ///< |‖q‖ − 1| above this is rejected as non-unit
 };
 
 enum class SampleVerdict : std::uint8_t {
@@ -65,10 +67,13 @@ struct AssembledFrame {
   std::vector<AssembledReading> readings; ///< one per expected sensor, in the order given at construction
 };
 
+/// Samples offered for one sensor, by verdict.
 struct SensorCounters {
   std::array<std::uint64_t, kSampleVerdictCount> by_verdict{};  ///< indexed by SampleVerdict
   std::uint64_t received() const;
   std::uint64_t rejected() const { return received() - by_verdict[0]; }
+  void count(SampleVerdict v) { ++by_verdict[static_cast<std::size_t>(v)]; }
+  std::uint64_t operator[](SampleVerdict v) const { return by_verdict[static_cast<std::size_t>(v)]; }
 };
 
 class FrameAssembler {
@@ -88,8 +93,6 @@ class FrameAssembler {
   /// Frame time of the next frame to be released (nullopt until the first sample).
   std::optional<std::int64_t> next_frame_time() const { return next_frame_ns_; }
   const std::vector<SensorId>& expected() const { return expected_; }
-  /// Per expected sensor (same order), plus a last entry for samples of unknown sensors.
-  const std::vector<SensorCounters>& counters() const { return counters_; }
   std::uint64_t frames_released() const { return sequence_; }
   std::uint64_t frames_incomplete() const { return incomplete_; }
   std::int64_t period_ns() const { return period_ns_; }
@@ -117,7 +120,6 @@ class FrameAssembler {
   FrameAssemblerParams params_;
   std::int64_t period_ns_;
   std::vector<Buffer> buffers_;
-  std::vector<SensorCounters> counters_;
   std::optional<std::int64_t> next_frame_ns_;
   std::uint64_t sequence_ = 0;
   std::uint64_t incomplete_ = 0;

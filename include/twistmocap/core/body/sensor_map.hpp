@@ -25,4 +25,7 @@ class SensorMap {
   std::array<std::optional<SensorId>, kSegmentCount> by_segment_{};
 };
 
+/// The built-in full-body map: sensor ids 1–15 in SegmentId order (config/sensors/full_body.yaml).
+SensorMap default_sensor_map();
+
 }  // namespace twistmocap

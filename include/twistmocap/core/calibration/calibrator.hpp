@@ -33,6 +33,7 @@
 #include "twistmocap/core/calibration/calibration.hpp"
 #include "twistmocap/core/body/segment.hpp"
 #include "twistmocap/core/body/sensor_map.hpp"
+#include "twistmocap/core/lie/unit_quaternion.hpp"
 
 namespace twistmocap {
 
@@ -71,7 +72,7 @@ struct QuaternionMean {
 /// same rotation), so no hemisphere bookkeeping is needed. Invalid samples are skipped and
 /// counted; valid ones are normalized first. used == 0 → mean is the identity.
 QuaternionMean average_quaternions(const std::vector<Eigen::Quaterniond>& samples,
-                                   double unit_norm_tolerance = 1e-2);
+                                   double unit_norm_tolerance = kUnitNormTolerance);
 
 // ---------------------------------------------------------------------------------------
 // Batch calibration
@@ -85,7 +86,7 @@ struct CalibratorParams {
   /// well under 1°; a slow sway a few degrees).
   double max_spread_rad = 0.05235987755982988;
   /// A sample with | |q| − 1 | above this is rejected (not a rotation) [-]. Default 0.01.
-  double unit_norm_tolerance = 1e-2;
+  double unit_norm_tolerance = kUnitNormTolerance;
   /// Two-pose facing: the observed horizontal part of the arm sensors' rotation must reach this
   /// fraction of the expected one (1 for a perfect N↔T change) [-]. Default 0.5: an arm raised
   /// only to ~45° instead of 90°, or the same pose twice, is reported as too similar.

@@ -24,6 +24,7 @@
 #include "twistmocap/core/angles/joint_angles.hpp"
 #include "twistmocap/core/body/sensor_map.hpp"
 #include "twistmocap/core/frame/skeleton_frame.hpp"
+#include "twistmocap/core/lie/unit_quaternion.hpp"
 
 namespace twistmocap {
 
@@ -35,7 +36,7 @@ struct SensorReading {
 
 struct FrameSolverParams {
   /// Readings with |‖q‖ − 1| above this are rejected (NonUnit); below it they are normalised.
-  double unit_norm_tolerance = 1e-3;
+  double unit_norm_tolerance = kUnitNormTolerance;
   IsbParams isb{};  ///< gimbal-lock margin of the ISB angles
 };
 

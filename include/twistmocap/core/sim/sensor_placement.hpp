@@ -52,4 +52,10 @@ std::vector<SensorMount> make_placement(const BodyModel& model, const PlacementP
 /// The sensor → segment map of a set of mounts.
 SensorMap sensor_map(const std::vector<SensorMount>& mounts);
 
+/// Mounts for every sensor of `map` on `model`, sensor ids from the map: tidy or random
+/// placement (seeded). random_heading_offsets: each sensor's earth frame gets its own heading
+/// (what 6D filters report).
+std::vector<SensorMount> make_mounts(const BodyModel& model, const SensorMap& map, Placement placement,
+                                     std::uint64_t seed = 1, bool random_heading_offsets = false);
+
 }  // namespace twistmocap

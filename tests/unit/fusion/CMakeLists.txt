@@ -1,0 +1,2 @@
+# unit tests: fusion (one subject's state machine, no bus)
+twistmocap_unit_test(test_subject_fusion SOURCES test_subject_fusion.cpp LIBS twistmocap_core)
