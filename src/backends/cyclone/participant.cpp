@@ -14,7 +14,7 @@
 #include <memory>
 #include <mutex>
 #include <string>
-#include <type_traits>
+#include <optional>
 #include <vector>
 
 #include "Calibration.h"
@@ -22,9 +22,9 @@
 #include "ImuSample.h"
 #include "Skeleton.h"
 #include "Status.h"
+#include "backends/common/participant.hpp"
 #include "backends/cyclone/convert.hpp"
 #include "backends/cyclone/factory.hpp"
-#include "bus/endpoint_state.hpp"
 #include "twistmocap/bus/error.hpp"
 
 namespace twistmocap::backends {
@@ -163,9 +163,9 @@ class Entity {
   ~Entity() { reset(); }
   Entity(const Entity&) = delete;
   Entity& operator=(const Entity&) = delete;
-  void reset() {
+  void reset(dds_entity_t h = 0) {
     if (h_ > 0) dds_delete(h_);
-    h_ = 0;
+    h_ = h;
   }
   dds_entity_t get() const { return h_; }
 
@@ -203,21 +203,33 @@ void apply_common(const bus::QosSpec& s, dds_qos_t* q) {
                                                                  : DDS_OWNERSHIP_SHARED);
 }
 
-template <class Wire>
-void set_key(Wire& w, const bus::InstanceKey& key) {
-  w.subject_id = key.subject_id;
-  if constexpr (std::is_same_v<Wire, twistmocap_msg_ImuSample>) w.sensor_id = key.sensor_id;
-}
-template <class Wire>
-bus::InstanceKey get_key(const Wire& w) {
-  bus::InstanceKey k{w.subject_id, 0};
-  if constexpr (std::is_same_v<Wire, twistmocap_msg_ImuSample>) k.sensor_id = w.sensor_id;
-  return k;
+/// The generated type and its topic descriptor for each bus value.
+template <class Bus>
+struct WireOf;
+#define TWISTMOCAP_CYCLONE_WIRE(T)                                                    \
+  template <>                                                                         \
+  struct WireOf<bus::T> {                                                             \
+    using Wire = twistmocap_msg_##T;                                                  \
+    static constexpr const dds_topic_descriptor_t* descriptor = &twistmocap_msg_##T##_desc; \
+  };
+TWISTMOCAP_CYCLONE_WIRE(ImuSample)
+TWISTMOCAP_CYCLONE_WIRE(Skeleton)
+TWISTMOCAP_CYCLONE_WIRE(Calibration)
+TWISTMOCAP_CYCLONE_WIRE(Command)
+TWISTMOCAP_CYCLONE_WIRE(Status)
+#undef TWISTMOCAP_CYCLONE_WIRE
+
+/// Invalid samples and instance lookups fill only the key fields of a Wire.
+template <class Bus, class Wire>
+bus::InstanceKey key_of_wire(const Wire& w) {
+  Bus b;
+  from_wire(w, b);
+  return common::key_of(b);
 }
 
 class Core {
  public:
-  explicit Core(const bus::BusOptions& o) : options_(o) {
+  explicit Core(const bus::BusOptions& o) : domain_id_(o.domain_id) {
     DomainRegistry::instance().acquire(o.domain_id, full_config(o));
     QosHandle qos;
     dds_qset_entity_name(qos.q, o.name.c_str());
@@ -231,100 +243,91 @@ class Core {
   }
   ~Core() {
     participant_.reset();
-    DomainRegistry::instance().release(options_.domain_id);
+    DomainRegistry::instance().release(domain_id_);
   }
   Core(const Core&) = delete;
   Core& operator=(const Core&) = delete;
 
   dds_entity_t participant() const { return participant_->get(); }
-  const bus::BusOptions& options() const { return options_; }
 
  private:
-  bus::BusOptions options_;
+  int domain_id_;
   std::unique_ptr<Entity> participant_;
 };
 
-std::string resolve_topic(const std::string& requested, bus::Topic topic) {
-  return requested.empty() ? std::string(bus::topic_name(topic)) : requested;
+/// `entity` if it was created; otherwise a BusError naming `what` failed.
+dds_entity_t created(dds_entity_t entity, const std::string& what) {
+  if (entity < 0) throw bus::BusError("Cyclone: cannot create " + what + ": " + error_text(entity));
+  return entity;
 }
 
 dds_entity_t make_topic(const Core& core, const dds_topic_descriptor_t* desc, const std::string& name) {
-  const dds_entity_t t = dds_create_topic(core.participant(), desc, name.c_str(), nullptr, nullptr);
-  if (t < 0) throw bus::BusError("Cyclone: cannot create topic " + name + ": " + error_text(t));
-  return t;
+  return created(dds_create_topic(core.participant(), desc, name.c_str(), nullptr, nullptr), "topic " + name);
 }
 
-template <class Bus, class Wire>
-class CycloneWriter final : public bus::Writer<Bus> {
+/// The topic and writer entities of one bus writer (common::Writer holds the neutral part).
+template <class Bus>
+class CycloneWriter {
  public:
-  CycloneWriter(std::shared_ptr<Core> core, const dds_topic_descriptor_t* desc, const bus::WriterOptions& o)
-      : core_(std::move(core)), topic_name_(resolve_topic(o.topic_name, bus::TopicTraits<Bus>::topic)) {
-    topic_ = std::make_unique<Entity>(make_topic(*core_, desc, topic_name_));
-    const bus::QosSpec spec = bus::qos_spec(o.qos.value_or(bus::TopicTraits<Bus>::writer_qos));
+  using Wire = typename WireOf<Bus>::Wire;
+
+  CycloneWriter(std::shared_ptr<Core> core, const common::WriterSetup& setup, common::MatchState& match)
+      : core_(std::move(core)), match_(match) {
+    topic_.reset(make_topic(*core_, WireOf<Bus>::descriptor, setup.topic_name));
     QosHandle qos;
-    apply_common(spec, qos.q);
-    dds_qset_ownership_strength(qos.q, o.ownership_strength);
-    if (spec.durability == bus::Durability::TransientLocal)
+    apply_common(setup.qos, qos.q);
+    dds_qset_ownership_strength(qos.q, setup.ownership_strength);
+    if (setup.qos.durability == bus::Durability::TransientLocal)
       // DDS-NOTES: without this Cyclone replays only one sample per instance to late joiners.
-      dds_qset_durability_service(qos.q, 0, DDS_HISTORY_KEEP_LAST, spec.history_depth,
+      dds_qset_durability_service(qos.q, 0, DDS_HISTORY_KEEP_LAST, setup.qos.history_depth,
                                   DDS_LENGTH_UNLIMITED, DDS_LENGTH_UNLIMITED, DDS_LENGTH_UNLIMITED);
     ListenerHandle listener(this);
     dds_lset_publication_matched(listener.l, &CycloneWriter::on_publication_matched);
-    const dds_entity_t w = dds_create_writer(core_->participant(), topic_->get(), qos.q, listener.l);
-    if (w < 0) throw bus::BusError("Cyclone: cannot create a writer on " + topic_name_ + ": " + error_text(w));
-    writer_ = std::make_unique<Entity>(w);
-  }
-  ~CycloneWriter() override {
-    writer_.reset();  // waits for a running listener, so `this` stays valid for it
-    topic_.reset();
+    writer_.reset(created(dds_create_writer(core_->participant(), topic_.get(), qos.q, listener.l),
+                          "a writer on " + setup.topic_name));
   }
 
-  bool write(const Bus& sample) override {
-    Wire w{};
-    to_wire(sample, w);
-    return dds_write(writer_->get(), &w) == DDS_RETCODE_OK;
+  bool write(const Bus& sample) { return succeeded(dds_write, sample); }
+  bool dispose(const Bus& keyed) { return succeeded(dds_dispose, keyed); }
+  bool unregister(const Bus& keyed) { return succeeded(dds_unregister_instance, keyed); }
+  bool wait_for_acknowledgments(std::chrono::milliseconds timeout) {
+    return dds_wait_for_acks(writer_.get(), DDS_MSECS(timeout.count())) == DDS_RETCODE_OK;
   }
-  bool dispose(const bus::InstanceKey& key) override {
-    Wire w{};
-    set_key(w, key);
-    return dds_dispose(writer_->get(), &w) == DDS_RETCODE_OK;
-  }
-  bool unregister(const bus::InstanceKey& key) override {
-    Wire w{};
-    set_key(w, key);
-    return dds_unregister_instance(writer_->get(), &w) == DDS_RETCODE_OK;
-  }
-  std::size_t matched_count() const override { return match_.get(); }
-  bool wait_for_matched(std::size_t count, std::chrono::milliseconds timeout) override {
-    return match_.wait_for(count, timeout);
-  }
-  bool wait_for_acknowledgments(std::chrono::milliseconds timeout) override {
-    return dds_wait_for_acks(writer_->get(), DDS_MSECS(timeout.count())) == DDS_RETCODE_OK;
-  }
-  const std::string& topic_name() const override { return topic_name_; }
 
  private:
+  template <class Operation>
+  bool succeeded(Operation operation, const Bus& b) {
+    Wire w{};
+    to_wire(b, w);
+    return operation(writer_.get(), &w) == DDS_RETCODE_OK;
+  }
   static void on_publication_matched(dds_entity_t, const dds_publication_matched_status_t s, void* arg) {
     static_cast<CycloneWriter*>(arg)->match_.set(s.current_count);
   }
 
   std::shared_ptr<Core> core_;
-  std::string topic_name_;
-  bus::detail::MatchState match_;
-  std::unique_ptr<Entity> topic_;
-  std::unique_ptr<Entity> writer_;
+  common::MatchState& match_;
+  Entity topic_;
+  Entity writer_;  // deleted first; dds_delete waits for a running listener, so `this` stays valid
 };
 
-template <class Bus, class Wire>
-class CycloneReader final : public bus::Reader<Bus> {
+std::optional<bus::ReaderEventKind> instance_change(dds_instance_state_t state) {
+  if (state == DDS_IST_NOT_ALIVE_DISPOSED) return bus::ReaderEventKind::InstanceDisposed;
+  if (state == DDS_IST_NOT_ALIVE_NO_WRITERS) return bus::ReaderEventKind::InstanceNoWriters;
+  return std::nullopt;
+}
+
+/// The topic and reader entities of one bus reader; its listener feeds common::ReaderState.
+template <class Bus>
+class CycloneReader {
  public:
-  CycloneReader(std::shared_ptr<Core> core, const dds_topic_descriptor_t* desc,
-                const bus::ReaderOptions<Bus>& o)
-      : core_(std::move(core)), topic_name_(resolve_topic(o.topic_name, bus::TopicTraits<Bus>::topic)),
-        state_(o), buffer_(kBatch) {
-    topic_ = std::make_unique<Entity>(make_topic(*core_, desc, topic_name_));
+  using Wire = typename WireOf<Bus>::Wire;
+
+  CycloneReader(std::shared_ptr<Core> core, const common::ReaderSetup& setup, common::ReaderState<Bus>& state)
+      : core_(std::move(core)), state_(state), buffer_(kBatch) {
+    topic_.reset(make_topic(*core_, WireOf<Bus>::descriptor, setup.topic_name));
     QosHandle qos;
-    apply_common(bus::qos_spec(o.qos.value_or(bus::TopicTraits<Bus>::reader_qos)), qos.q);
+    apply_common(setup.qos, qos.q);
     ListenerHandle listener(this);
     dds_lset_data_available(listener.l, &CycloneReader::on_data_available);
     dds_lset_subscription_matched(listener.l, &CycloneReader::on_subscription_matched);
@@ -332,29 +335,15 @@ class CycloneReader final : public bus::Reader<Bus> {
     dds_lset_liveliness_changed(listener.l, &CycloneReader::on_liveliness_changed);
     dds_lset_requested_incompatible_qos(listener.l, &CycloneReader::on_incompatible_qos);
     dds_lset_sample_lost(listener.l, &CycloneReader::on_sample_lost);
-    const dds_entity_t r = dds_create_reader(core_->participant(), topic_->get(), qos.q, listener.l);
-    if (r < 0) throw bus::BusError("Cyclone: cannot create a reader on " + topic_name_ + ": " + error_text(r));
-    reader_ = std::make_unique<Entity>(r);
+    reader_.reset(created(dds_create_reader(core_->participant(), topic_.get(), qos.q, listener.l),
+                          "a reader on " + setup.topic_name));
   }
-  ~CycloneReader() override {
-    reader_.reset();
-    topic_.reset();
-  }
-
-  std::size_t take(std::vector<Bus>& out) override { return state_.take(out); }
-  std::size_t take_events(std::vector<bus::ReaderEvent>& out) override { return state_.take_events(out); }
-  bool wait(std::chrono::milliseconds timeout) override { return state_.wait(timeout); }
-  std::uint64_t dropped() const override { return state_.dropped(); }
-  std::size_t matched_count() const override { return state_.match.get(); }
-  bool wait_for_matched(std::size_t count, std::chrono::milliseconds timeout) override {
-    return state_.match.wait_for(count, timeout);
-  }
-  const std::string& topic_name() const override { return topic_name_; }
 
  private:
   static constexpr std::size_t kBatch = 16;
 
   // Listener callbacks run on Cyclone's threads: convert and hand over, nothing else.
+  static common::ReaderState<Bus>& state(void* arg) { return static_cast<CycloneReader*>(arg)->state_; }
   static void on_data_available(dds_entity_t reader, void* arg) {
     static_cast<CycloneReader*>(arg)->drain(reader);
   }
@@ -372,97 +361,47 @@ class CycloneReader final : public bus::Reader<Bus> {
           Bus b;
           from_wire(w, b);
           state_.deliver(b);
-        } else if (infos[i].instance_state == DDS_IST_NOT_ALIVE_DISPOSED ||
-                   infos[i].instance_state == DDS_IST_NOT_ALIVE_NO_WRITERS) {
-          bus::ReaderEvent e;
-          e.kind = infos[i].instance_state == DDS_IST_NOT_ALIVE_DISPOSED
-                       ? bus::ReaderEventKind::InstanceDisposed
-                       : bus::ReaderEventKind::InstanceNoWriters;
-          e.key = get_key(w);  // invalid samples carry the key fields
-          state_.deliver(e);
+        } else if (const auto change = instance_change(infos[i].instance_state)) {
+          state_.instance_changed(*change, key_of_wire<Bus>(w));
         }
       }
       if (static_cast<std::size_t>(n) < kBatch) break;
     }
   }
   static void on_subscription_matched(dds_entity_t, const dds_subscription_matched_status_t s, void* arg) {
-    bus::ReaderEvent e;
-    e.kind = bus::ReaderEventKind::SubscriptionMatched;
-    e.matched_count = static_cast<std::int32_t>(s.current_count);
-    e.total_count = static_cast<std::int32_t>(s.total_count);
-    static_cast<CycloneReader*>(arg)->state_.deliver(e);
+    state(arg).subscription_matched(s.current_count, s.total_count);
   }
   static void on_deadline_missed(dds_entity_t reader, const dds_requested_deadline_missed_status_t s, void* arg) {
-    bus::ReaderEvent e;
-    e.kind = bus::ReaderEventKind::DeadlineMissed;
-    e.total_count = static_cast<std::int32_t>(s.total_count);
     Wire w{};
-    if (dds_instance_get_key(reader, s.last_instance_handle, &w) == DDS_RETCODE_OK) e.key = get_key(w);
-    static_cast<CycloneReader*>(arg)->state_.deliver(e);
+    bus::InstanceKey key;
+    if (dds_instance_get_key(reader, s.last_instance_handle, &w) == DDS_RETCODE_OK) key = key_of_wire<Bus>(w);
+    state(arg).deadline_missed(key, s.total_count);
   }
   static void on_liveliness_changed(dds_entity_t, const dds_liveliness_changed_status_t s, void* arg) {
-    bus::ReaderEvent e;
-    e.kind = bus::ReaderEventKind::LivelinessChanged;
-    e.alive_count = static_cast<std::int32_t>(s.alive_count);
-    e.not_alive_count = static_cast<std::int32_t>(s.not_alive_count);
-    static_cast<CycloneReader*>(arg)->state_.deliver(e);
+    state(arg).liveliness_changed(s.alive_count, s.not_alive_count);
   }
   static void on_incompatible_qos(dds_entity_t, const dds_requested_incompatible_qos_status_t s, void* arg) {
-    bus::ReaderEvent e;
-    e.kind = bus::ReaderEventKind::IncompatibleQos;
-    e.total_count = static_cast<std::int32_t>(s.total_count);
-    static_cast<CycloneReader*>(arg)->state_.deliver(e);
+    state(arg).incompatible_qos(s.total_count);
   }
   static void on_sample_lost(dds_entity_t, const dds_sample_lost_status_t s, void* arg) {
-    bus::ReaderEvent e;
-    e.kind = bus::ReaderEventKind::SampleLost;
-    e.total_count = static_cast<std::int32_t>(s.total_count);
-    static_cast<CycloneReader*>(arg)->state_.deliver(e);
+    state(arg).sample_lost(s.total_count);
   }
 
   std::shared_ptr<Core> core_;
-  std::string topic_name_;
-  bus::detail::ReaderState<Bus> state_;
+  common::ReaderState<Bus>& state_;
   std::mutex buffer_mutex_;
   std::vector<Wire> buffer_;
-  std::unique_ptr<Entity> topic_;
-  std::unique_ptr<Entity> reader_;
-};
-
-class CycloneParticipant final : public bus::Participant {
- public:
-  explicit CycloneParticipant(const bus::BusOptions& o) : core_(std::make_shared<Core>(o)) {}
-
-  bus::Vendor vendor() const override { return bus::Vendor::Cyclone; }
-  int domain_id() const override { return core_->options().domain_id; }
-  const std::string& name() const override { return core_->options().name; }
-
- protected:
-#define TWISTMOCAP_CYCLONE_ENDPOINTS(T)                                                          \
-  std::unique_ptr<bus::Writer<bus::T>> create_writer(const bus::WriterOptions& o,                 \
-                                                     bus::TypeTag<bus::T>) override {            \
-    return std::make_unique<CycloneWriter<bus::T, twistmocap_msg_##T>>(core_, &twistmocap_msg_##T##_desc, o); \
-  }                                                                                              \
-  std::unique_ptr<bus::Reader<bus::T>> create_reader(const bus::ReaderOptions<bus::T>& o,         \
-                                                     bus::TypeTag<bus::T>) override {            \
-    return std::make_unique<CycloneReader<bus::T, twistmocap_msg_##T>>(core_, &twistmocap_msg_##T##_desc, o); \
-  }
-  TWISTMOCAP_CYCLONE_ENDPOINTS(ImuSample)
-  TWISTMOCAP_CYCLONE_ENDPOINTS(Skeleton)
-  TWISTMOCAP_CYCLONE_ENDPOINTS(Calibration)
-  TWISTMOCAP_CYCLONE_ENDPOINTS(Command)
-  TWISTMOCAP_CYCLONE_ENDPOINTS(Status)
-#undef TWISTMOCAP_CYCLONE_ENDPOINTS
-
- private:
-  std::shared_ptr<Core> core_;
+  Entity topic_;
+  Entity reader_;  // deleted first, as the writer's
 };
 
 }  // namespace
 }  // namespace cyclone
 
 std::unique_ptr<bus::Participant> make_cyclone_participant(const bus::BusOptions& options) {
-  return std::make_unique<cyclone::CycloneParticipant>(options);
+  return std::make_unique<
+      common::Participant<bus::Vendor::Cyclone, cyclone::Core, cyclone::CycloneWriter, cyclone::CycloneReader>>(
+      options);
 }
 
 }  // namespace twistmocap::backends

@@ -27,16 +27,15 @@
 #include <optional>
 #include <mutex>
 #include <string>
-#include <type_traits>
 
 #include "CalibrationPubSubTypes.h"
 #include "CommandPubSubTypes.h"
 #include "ImuSamplePubSubTypes.h"
 #include "SkeletonPubSubTypes.h"
 #include "StatusPubSubTypes.h"
+#include "backends/common/participant.hpp"
 #include "backends/fastdds/convert.hpp"
 #include "backends/fastdds/factory.hpp"
-#include "bus/endpoint_state.hpp"
 #include "twistmocap/bus/error.hpp"
 
 namespace twistmocap::backends {
@@ -235,23 +234,27 @@ class KeyBook {
   std::map<dds::InstanceHandle_t, bus::InstanceKey> known_;
 };
 
+/// The generated type and its type support for each bus value.
 template <class Bus>
-std::uint32_t key_sensor(const Bus& b) {
-  if constexpr (std::is_same_v<Bus, bus::ImuSample>) return b.sensor_id;
-  else return 0;
-}
-
-template <class Wire>
-void set_key(Wire& w, const bus::InstanceKey& key) {
-  w.subject_id(key.subject_id);
-  if constexpr (std::is_same_v<Wire, twistmocap::msg::ImuSample>) w.sensor_id(key.sensor_id);
-}
+struct WireOf;
+#define TWISTMOCAP_FAST_WIRE(T)       \
+  template <>                         \
+  struct WireOf<bus::T> {             \
+    using Wire = msg::T;              \
+    using PubSub = msg::T##PubSubType; \
+  };
+TWISTMOCAP_FAST_WIRE(ImuSample)
+TWISTMOCAP_FAST_WIRE(Skeleton)
+TWISTMOCAP_FAST_WIRE(Calibration)
+TWISTMOCAP_FAST_WIRE(Command)
+TWISTMOCAP_FAST_WIRE(Status)
+#undef TWISTMOCAP_FAST_WIRE
 
 /// Owns the participant and the entities shared by all endpoints. Endpoints hold a
 /// shared_ptr to it, so it is destroyed after the last of them.
 class Core {
  public:
-  explicit Core(const bus::BusOptions& o) : options_(o) {
+  explicit Core(const bus::BusOptions& o) {
     auto* factory = dds::DomainParticipantFactory::get_instance();
     // Trap (DDS-NOTES): without this call the default XML profile is silently ignored.
     factory->load_profiles();
@@ -315,14 +318,12 @@ class Core {
 
   dds::Publisher* publisher() const { return publisher_; }
   dds::Subscriber* subscriber() const { return subscriber_; }
-  const bus::BusOptions& options() const { return options_; }
 
  private:
   struct TopicUse {
     dds::Topic* topic;
     int users;
   };
-  bus::BusOptions options_;
   dds::DomainParticipant* participant_ = nullptr;
   dds::Publisher* publisher_ = nullptr;
   dds::Subscriber* subscriber_ = nullptr;
@@ -331,20 +332,18 @@ class Core {
   std::map<std::string, TopicUse> topics_;
 };
 
-std::string resolve_topic(const std::string& requested, bus::Topic topic) {
-  return requested.empty() ? std::string(bus::topic_name(topic)) : requested;
-}
-
-template <class Bus, class Wire, class PubSub>
-class FastWriter final : public bus::Writer<Bus> {
+/// The DataWriter of one bus writer (common::Writer holds the neutral part).
+template <class Bus>
+class FastWriter {
  public:
-  FastWriter(std::shared_ptr<Core> core, const bus::WriterOptions& o)
-      : core_(std::move(core)),
-        topic_name_(resolve_topic(o.topic_name, bus::TopicTraits<Bus>::topic)) {
-    dds::Topic* topic = core_->acquire_topic<PubSub>(topic_name_);
+  using Wire = typename WireOf<Bus>::Wire;
+
+  FastWriter(std::shared_ptr<Core> core, const common::WriterSetup& setup, common::MatchState& match)
+      : core_(std::move(core)), topic_name_(setup.topic_name), listener_(match) {
+    dds::Topic* topic = core_->acquire_topic<typename WireOf<Bus>::PubSub>(topic_name_);
     dds::DataWriterQos qos = core_->publisher()->get_default_datawriter_qos();
-    apply_common(bus::qos_spec(o.qos.value_or(bus::TopicTraits<Bus>::writer_qos)), qos);
-    qos.ownership_strength().value = static_cast<std::uint32_t>(o.ownership_strength);
+    apply_common(setup.qos, qos);
+    qos.ownership_strength().value = static_cast<std::uint32_t>(setup.ownership_strength);
     writer_ = core_->publisher()->create_datawriter(topic, qos, &listener_,
                                                     dds::StatusMask::publication_matched());
     if (writer_ == nullptr) {
@@ -352,41 +351,42 @@ class FastWriter final : public bus::Writer<Bus> {
       throw bus::BusError("Fast DDS: cannot create a writer on " + topic_name_);
     }
   }
-  ~FastWriter() override {
+  ~FastWriter() {
     core_->publisher()->delete_datawriter(writer_);  // stops callbacks before listener_ dies
     core_->release_topic(topic_name_);
   }
+  FastWriter(const FastWriter&) = delete;
+  FastWriter& operator=(const FastWriter&) = delete;
 
-  bool write(const Bus& sample) override {
-    Wire w;
-    to_wire(sample, w);
+  bool write(const Bus& sample) {
+    Wire w = wire(sample);
     return writer_->write(&w);
   }
-  bool dispose(const bus::InstanceKey& key) override {
-    Wire w;
-    set_key(w, key);
+  bool dispose(const Bus& keyed) {
+    Wire w = wire(keyed);
     return ok(writer_->dispose(&w, dds::HANDLE_NIL));
   }
-  bool unregister(const bus::InstanceKey& key) override {
-    Wire w;
-    set_key(w, key);
+  bool unregister(const Bus& keyed) {
+    Wire w = wire(keyed);
     return ok(writer_->unregister_instance(&w, dds::HANDLE_NIL));
   }
-  std::size_t matched_count() const override { return listener_.match.get(); }
-  bool wait_for_matched(std::size_t count, std::chrono::milliseconds timeout) override {
-    return listener_.match.wait_for(count, timeout);
-  }
-  bool wait_for_acknowledgments(std::chrono::milliseconds timeout) override {
+  bool wait_for_acknowledgments(std::chrono::milliseconds timeout) {
     return ok(writer_->wait_for_acknowledgments(to_duration(timeout)));
   }
-  const std::string& topic_name() const override { return topic_name_; }
 
  private:
+  static Wire wire(const Bus& b) {
+    Wire w;
+    to_wire(b, w);
+    return w;
+  }
+
   struct Listener : dds::DataWriterListener {
+    explicit Listener(common::MatchState& m) : match(m) {}
     void on_publication_matched(dds::DataWriter*, const dds::PublicationMatchedStatus& s) override {
       match.set(static_cast<std::size_t>(s.current_count));
     }
-    bus::detail::MatchState match;
+    common::MatchState& match;
   };
 
   std::shared_ptr<Core> core_;
@@ -395,102 +395,72 @@ class FastWriter final : public bus::Writer<Bus> {
   dds::DataWriter* writer_ = nullptr;
 };
 
-template <class Bus, class Wire, class PubSub>
-class FastReader final : public bus::Reader<Bus> {
+std::optional<bus::ReaderEventKind> instance_change(dds::InstanceStateKind state) {
+  if (state == dds::NOT_ALIVE_DISPOSED_INSTANCE_STATE) return bus::ReaderEventKind::InstanceDisposed;
+  if (state == dds::NOT_ALIVE_NO_WRITERS_INSTANCE_STATE) return bus::ReaderEventKind::InstanceNoWriters;
+  return std::nullopt;
+}
+
+/// The DataReader of one bus reader; its listener feeds common::ReaderState.
+template <class Bus>
+class FastReader {
  public:
-  FastReader(std::shared_ptr<Core> core, const bus::ReaderOptions<Bus>& o)
-      : core_(std::move(core)),
-        topic_name_(resolve_topic(o.topic_name, bus::TopicTraits<Bus>::topic)),
-        listener_(o) {
-    dds::Topic* topic = core_->acquire_topic<PubSub>(topic_name_);
+  FastReader(std::shared_ptr<Core> core, const common::ReaderSetup& setup, common::ReaderState<Bus>& state)
+      : core_(std::move(core)), topic_name_(setup.topic_name), listener_(state) {
+    dds::Topic* topic = core_->acquire_topic<typename WireOf<Bus>::PubSub>(topic_name_);
     dds::DataReaderQos qos = core_->subscriber()->get_default_datareader_qos();
-    apply_common(bus::qos_spec(o.qos.value_or(bus::TopicTraits<Bus>::reader_qos)), qos);
+    apply_common(setup.qos, qos);
     reader_ = core_->subscriber()->create_datareader(topic, qos, &listener_, dds::StatusMask::all());
     if (reader_ == nullptr) {
       core_->release_topic(topic_name_);
       throw bus::BusError("Fast DDS: cannot create a reader on " + topic_name_);
     }
   }
-  ~FastReader() override {
+  ~FastReader() {
     core_->subscriber()->delete_datareader(reader_);
     core_->release_topic(topic_name_);
   }
-
-  std::size_t take(std::vector<Bus>& out) override { return listener_.state.take(out); }
-  std::size_t take_events(std::vector<bus::ReaderEvent>& out) override {
-    return listener_.state.take_events(out);
-  }
-  bool wait(std::chrono::milliseconds timeout) override { return listener_.state.wait(timeout); }
-  std::uint64_t dropped() const override { return listener_.state.dropped(); }
-  std::size_t matched_count() const override { return listener_.state.match.get(); }
-  bool wait_for_matched(std::size_t count, std::chrono::milliseconds timeout) override {
-    return listener_.state.match.wait_for(count, timeout);
-  }
-  const std::string& topic_name() const override { return topic_name_; }
+  FastReader(const FastReader&) = delete;
+  FastReader& operator=(const FastReader&) = delete;
 
  private:
   // Runs on Fast DDS's receive threads: convert and hand over, nothing else.
   struct Listener : dds::DataReaderListener {
-    explicit Listener(const bus::ReaderOptions<Bus>& o)
-        : state(o), keys(std::is_same_v<Bus, bus::ImuSample> ? 8 : 4) {}
+    explicit Listener(common::ReaderState<Bus>& s) : state(s), keys(common::kHasSensorKey<Bus> ? 8 : 4) {}
 
     void on_data_available(dds::DataReader* reader) override {
-      Wire w;
+      typename WireOf<Bus>::Wire w;
       dds::SampleInfo info;
       while (ok(reader->take_next_sample(&w, &info))) {
         if (info.valid_data) {
           Bus b;
           from_wire(w, b);
-          keys.learn(info.instance_handle, bus::InstanceKey{b.subject_id, key_sensor(b)});
+          keys.learn(info.instance_handle, common::key_of(b));
           state.deliver(b);
-        } else if (info.instance_state == dds::NOT_ALIVE_DISPOSED_INSTANCE_STATE ||
-                   info.instance_state == dds::NOT_ALIVE_NO_WRITERS_INSTANCE_STATE) {
-          bus::ReaderEvent e;
-          e.kind = info.instance_state == dds::NOT_ALIVE_DISPOSED_INSTANCE_STATE
-                       ? bus::ReaderEventKind::InstanceDisposed
-                       : bus::ReaderEventKind::InstanceNoWriters;
-          e.key = keys.key(info.instance_handle);
-          state.deliver(e);
+        } else if (const auto change = instance_change(info.instance_state)) {
+          state.instance_changed(*change, keys.key(info.instance_handle));
         }
       }
     }
     void on_subscription_matched(dds::DataReader*, const dds::SubscriptionMatchedStatus& s) override {
-      bus::ReaderEvent e;
-      e.kind = bus::ReaderEventKind::SubscriptionMatched;
-      e.matched_count = s.current_count;
-      e.total_count = s.total_count;
-      state.deliver(e);
+      state.subscription_matched(s.current_count, s.total_count);
     }
     void on_requested_deadline_missed(dds::DataReader*,
                                       const dds::RequestedDeadlineMissedStatus& s) override {
-      bus::ReaderEvent e;
-      e.kind = bus::ReaderEventKind::DeadlineMissed;
-      e.key = keys.key(s.last_instance_handle);
-      e.total_count = s.total_count;
-      state.deliver(e);
+      state.deadline_missed(keys.key(s.last_instance_handle), s.total_count);
     }
     void on_liveliness_changed(dds::DataReader*, const dds::LivelinessChangedStatus& s) override {
-      bus::ReaderEvent e;
-      e.kind = bus::ReaderEventKind::LivelinessChanged;
-      e.alive_count = s.alive_count;
-      e.not_alive_count = s.not_alive_count;
-      state.deliver(e);
+      state.liveliness_changed(s.alive_count, s.not_alive_count);
     }
     void on_requested_incompatible_qos(dds::DataReader*,
                                        const dds::RequestedIncompatibleQosStatus& s) override {
-      bus::ReaderEvent e;
-      e.kind = bus::ReaderEventKind::IncompatibleQos;
-      e.total_count = s.total_count;
-      state.deliver(e);
+      state.incompatible_qos(s.total_count);
     }
     void on_sample_lost(dds::DataReader*, const dds::SampleLostStatus& s) override {
-      bus::ReaderEvent e;
-      e.kind = bus::ReaderEventKind::SampleLost;
-      e.total_count = s.total_count;
-      state.deliver(e);
+      state.sample_lost(s.total_count);
     }
 
-    bus::detail::ReaderState<Bus> state;
+    common::ReaderState<Bus>& state;
     KeyBook keys;
   };
 
@@ -500,40 +470,12 @@ class FastReader final : public bus::Reader<Bus> {
   dds::DataReader* reader_ = nullptr;
 };
 
-class FastParticipant final : public bus::Participant {
- public:
-  explicit FastParticipant(const bus::BusOptions& o) : core_(std::make_shared<Core>(o)) {}
-
-  bus::Vendor vendor() const override { return bus::Vendor::FastDds; }
-  int domain_id() const override { return core_->options().domain_id; }
-  const std::string& name() const override { return core_->options().name; }
-
- protected:
-#define TWISTMOCAP_FAST_ENDPOINTS(BusT, WireT)                                                  \
-  std::unique_ptr<bus::Writer<bus::BusT>> create_writer(const bus::WriterOptions& o,              \
-                                                        bus::TypeTag<bus::BusT>) override {      \
-    return std::make_unique<FastWriter<bus::BusT, twistmocap::msg::WireT, twistmocap::msg::WireT##PubSubType>>(core_, o); \
-  }                                                                                              \
-  std::unique_ptr<bus::Reader<bus::BusT>> create_reader(const bus::ReaderOptions<bus::BusT>& o,   \
-                                                        bus::TypeTag<bus::BusT>) override {      \
-    return std::make_unique<FastReader<bus::BusT, twistmocap::msg::WireT, twistmocap::msg::WireT##PubSubType>>(core_, o); \
-  }
-  TWISTMOCAP_FAST_ENDPOINTS(ImuSample, ImuSample)
-  TWISTMOCAP_FAST_ENDPOINTS(Skeleton, Skeleton)
-  TWISTMOCAP_FAST_ENDPOINTS(Calibration, Calibration)
-  TWISTMOCAP_FAST_ENDPOINTS(Command, Command)
-  TWISTMOCAP_FAST_ENDPOINTS(Status, Status)
-#undef TWISTMOCAP_FAST_ENDPOINTS
-
- private:
-  std::shared_ptr<Core> core_;
-};
-
 }  // namespace
 }  // namespace fastdds
 
 std::unique_ptr<bus::Participant> make_fastdds_participant(const bus::BusOptions& options) {
-  return std::make_unique<fastdds::FastParticipant>(options);
+  return std::make_unique<
+      common::Participant<bus::Vendor::FastDds, fastdds::Core, fastdds::FastWriter, fastdds::FastReader>>(options);
 }
 
 }  // namespace twistmocap::backends

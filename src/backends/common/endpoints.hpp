@@ -1,0 +1,106 @@
+#pragma once
+// Private to the backends: bus::Writer and bus::Reader once for both vendors. The neutral
+// part (topic name, QoS from the table, keys, matched counts, the reader's queue and events,
+// the forwarding of the interface) lives here; a vendor supplies only the class that owns its
+// middleware entity:
+//
+//   VendorWriter(std::shared_ptr<Core>, const WriterSetup&, MatchState&)  — sets the match
+//     bool write(const Bus&), dispose(const Bus& keyed), unregister(const Bus& keyed)
+//     bool wait_for_acknowledgments(std::chrono::milliseconds)
+//   VendorReader(std::shared_ptr<Core>, const ReaderSetup&, ReaderState<Bus>&) — its
+//     listener converts and calls the ReaderState
+//
+// The vendor object is the last member: it is destroyed first, which stops its listener
+// before the state it calls into goes away.
+
+#include <chrono>
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "backends/common/endpoint_state.hpp"
+#include "backends/common/instance_key.hpp"
+#include "twistmocap/bus/endpoint.hpp"
+#include "twistmocap/bus/topics.hpp"
+
+namespace twistmocap::backends::common {
+
+/// What the neutral writer options resolve to.
+struct WriterSetup {
+  std::string topic_name;
+  bus::QosSpec qos;
+  std::int32_t ownership_strength = 0;
+};
+
+/// What the neutral reader options resolve to.
+struct ReaderSetup {
+  std::string topic_name;
+  bus::QosSpec qos;
+};
+
+inline std::string resolve_topic(const std::string& requested, bus::Topic topic) {
+  return requested.empty() ? std::string(bus::topic_name(topic)) : requested;
+}
+
+template <class Bus>
+WriterSetup writer_setup(const bus::WriterOptions& o) {
+  return {resolve_topic(o.topic_name, bus::TopicTraits<Bus>::topic),
+          bus::qos_spec(o.qos.value_or(bus::TopicTraits<Bus>::writer_qos)), o.ownership_strength};
+}
+
+template <class Bus>
+ReaderSetup reader_setup(const bus::ReaderOptions<Bus>& o) {
+  return {resolve_topic(o.topic_name, bus::TopicTraits<Bus>::topic),
+          bus::qos_spec(o.qos.value_or(bus::TopicTraits<Bus>::reader_qos))};
+}
+
+template <class Bus, class VendorWriter>
+class Writer final : public bus::Writer<Bus> {
+ public:
+  template <class Core>
+  Writer(std::shared_ptr<Core> core, const bus::WriterOptions& o)
+      : setup_(writer_setup<Bus>(o)), vendor_(std::move(core), setup_, match_) {}
+
+  bool write(const Bus& sample) override { return vendor_.write(sample); }
+  bool dispose(const bus::InstanceKey& key) override { return vendor_.dispose(keyed<Bus>(key)); }
+  bool unregister(const bus::InstanceKey& key) override { return vendor_.unregister(keyed<Bus>(key)); }
+  std::size_t matched_count() const override { return match_.get(); }
+  bool wait_for_matched(std::size_t count, std::chrono::milliseconds timeout) override {
+    return match_.wait_for(count, timeout);
+  }
+  bool wait_for_acknowledgments(std::chrono::milliseconds timeout) override {
+    return vendor_.wait_for_acknowledgments(timeout);
+  }
+  const std::string& topic_name() const override { return setup_.topic_name; }
+
+ private:
+  WriterSetup setup_;
+  MatchState match_;
+  VendorWriter vendor_;
+};
+
+template <class Bus, class VendorReader>
+class Reader final : public bus::Reader<Bus> {
+ public:
+  template <class Core>
+  Reader(std::shared_ptr<Core> core, const bus::ReaderOptions<Bus>& o)
+      : setup_(reader_setup<Bus>(o)), state_(o), vendor_(std::move(core), setup_, state_) {}
+
+  std::size_t take(std::vector<Bus>& out) override { return state_.take(out); }
+  std::size_t take_events(std::vector<bus::ReaderEvent>& out) override { return state_.take_events(out); }
+  bool wait(std::chrono::milliseconds timeout) override { return state_.wait(timeout); }
+  std::uint64_t dropped() const override { return state_.dropped(); }
+  std::size_t matched_count() const override { return state_.match.get(); }
+  bool wait_for_matched(std::size_t count, std::chrono::milliseconds timeout) override {
+    return state_.match.wait_for(count, timeout);
+  }
+  const std::string& topic_name() const override { return setup_.topic_name; }
+
+ private:
+  ReaderSetup setup_;
+  ReaderState<Bus> state_;
+  VendorReader vendor_;
+};
+
+}  // namespace twistmocap::backends::common
