@@ -360,6 +360,46 @@ TEST_P(PubSub, CommandAndStatusThroughTakeAndWait) {
   EXPECT_EQ(cmd_reader->dropped(), 0u);
 }
 
+// wait_for_acknowledgments: once it returns true, the reliable reader holds every sample
+// written before — judged on the reader's count right after the return, with no other wait.
+// (Across vendors the samples cross loopback UDP; within one vendor and process they are
+// delivered internally, and the test checks that the wait still answers true.)
+TEST_P(PubSub, AcknowledgedCommandsHaveAllArrived) {
+  const auto topic = unique_topic("acks");
+  auto pw = writer_side();
+  auto pr = reader_side();
+  Collector<Command> got;
+  auto reader = pr->make_reader<Command>(got.options(topic));
+  auto writer = pw->make_writer<Command>(writer_options(topic));
+  constexpr std::uint32_t kProbe = 1000;
+  constexpr std::uint32_t kCount = 60;
+  auto command = [](std::uint32_t subject) {
+    Command c;
+    c.subject_id = subject;
+    c.source_id = 9;
+    c.sequence_number = 500 + subject;
+    c.kind = CommandKind::RequestStatus;
+    return c;
+  };
+  // A match does not prove data flows, and a volatile reader may skip what was written before
+  // it was in step with the writer — and acknowledge it all the same. So: data flows first.
+  ASSERT_TRUE(publish_until<Command>(*writer, got, [&](int) { return command(kProbe); },
+                                     [](const auto& s, const auto&) { return !s.empty(); }));
+  ASSERT_TRUE(writer->wait_for_acknowledgments(kTimeout));
+  const std::size_t probes = got.samples().size();
+  // One instance (subject) per command: keep-last 8 per instance never replaces one.
+  for (std::uint32_t i = 0; i < kCount; ++i) ASSERT_TRUE(writer->write(command(i)));
+  ASSERT_TRUE(writer->wait_for_acknowledgments(kTimeout));
+  auto received = got.samples();
+  ASSERT_EQ(received.size(), probes + kCount);
+  received.erase(received.begin(), received.begin() + static_cast<std::ptrdiff_t>(probes));
+  std::sort(received.begin(), received.end(),
+            [](const Command& a, const Command& b) { return a.subject_id < b.subject_id; });
+  for (std::uint32_t i = 0; i < kCount; ++i) EXPECT_EQ(received[i], command(i));
+  // Nothing new written: acknowledged at once.
+  EXPECT_TRUE(writer->wait_for_acknowledgments(0ms));
+}
+
 // The explicit-peers option, kept on loopback here (interface 127.0.0.1, peer by host name);
 // the network-namespace tests prove it across "machines".
 TEST_P(PubSub, PeersDiscoveryDeliversSamples) {

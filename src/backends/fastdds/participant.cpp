@@ -53,6 +53,8 @@ using eprosima::fastrtps::Duration_t;
 // host. Cyclone and Fast DDS participants on one host share the index space.
 constexpr std::uint32_t kPeerIndexRange = 32;
 
+constexpr std::chrono::milliseconds kHeartbeatPeriod{100};
+
 bool ok(const ReturnCode_t& rc) { return rc == ReturnCode_t::RETCODE_OK; }
 
 Duration_t to_duration(std::chrono::nanoseconds ns) {
@@ -344,6 +346,12 @@ class FastWriter {
     dds::DataWriterQos qos = core_->publisher()->get_default_datawriter_qos();
     apply_common(setup.qos, qos);
     qos.ownership_strength().value = static_cast<std::uint32_t>(setup.ownership_strength);
+    // Readers acknowledge on a heartbeat, and Fast DDS piggybacks few: with its 3 s period a
+    // wait_for_acknowledgments lasts up to 3 s. Cyclone's 100 ms, unless the user's profile
+    // sets its own.
+    auto& heartbeat = qos.reliable_writer_qos().times.heartbeatPeriod;
+    if (heartbeat == dds::DataWriterQos().reliable_writer_qos().times.heartbeatPeriod)
+      heartbeat = to_duration(kHeartbeatPeriod);
     writer_ = core_->publisher()->create_datawriter(topic, qos, &listener_,
                                                     dds::StatusMask::publication_matched());
     if (writer_ == nullptr) {
