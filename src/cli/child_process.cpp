@@ -1,14 +1,17 @@
 #include "child_process.hpp"
 
 #include <fcntl.h>
+#include <poll.h>
 #include <signal.h>
+#include <sys/syscall.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
+#include <cstdint>
 #include <cstring>
 #include <stdexcept>
-#include <thread>
 
 extern char** environ;
 
@@ -20,6 +23,9 @@ int decode(int status) {
   if (WIFSIGNALED(status)) return 128 + WTERMSIG(status);
   return -1;
 }
+
+// glibc 2.36 has no wrapper in every distribution's headers; the system call is Linux 5.3+.
+int open_pidfd(pid_t pid) { return static_cast<int>(::syscall(SYS_pidfd_open, pid, 0)); }
 }  // namespace
 
 std::string self_executable() {
@@ -61,26 +67,40 @@ ChildProcess::ChildProcess(const std::vector<std::string>& argv, const Options& 
     _exit(127);
   }
   if (out_fd >= 0) ::close(out_fd);
+  // Not yet reaped, so the pid still names our child (no reuse race).
+  pidfd_ = open_pidfd(pid_);
+  if (pidfd_ < 0) {
+    const std::string why = std::strerror(errno);
+    ::kill(pid_, SIGKILL);
+    ::waitpid(pid_, nullptr, 0);
+    pid_ = -1;
+    throw std::runtime_error("pidfd_open failed for " + label_ + ": " + why);
+  }
 }
 
 ChildProcess::ChildProcess(ChildProcess&& o) noexcept
-    : pid_(o.pid_), status_(o.status_), label_(std::move(o.label_)) {
+    : pid_(o.pid_), pidfd_(o.pidfd_), status_(o.status_), label_(std::move(o.label_)) {
   o.pid_ = -1;
+  o.pidfd_ = -1;
 }
 
 ChildProcess& ChildProcess::operator=(ChildProcess&& o) noexcept {
   if (this != &o) {
     if (pid_ > 0 && !status_) stop();
+    if (pidfd_ >= 0) ::close(pidfd_);
     pid_ = o.pid_;
+    pidfd_ = o.pidfd_;
     status_ = o.status_;
     label_ = std::move(o.label_);
     o.pid_ = -1;
+    o.pidfd_ = -1;
   }
   return *this;
 }
 
 ChildProcess::~ChildProcess() {
   if (pid_ > 0 && !status_) stop();
+  if (pidfd_ >= 0) ::close(pidfd_);
 }
 
 std::optional<int> ChildProcess::poll() {
@@ -92,12 +112,16 @@ std::optional<int> ChildProcess::poll() {
 }
 
 std::optional<int> ChildProcess::wait_for(std::chrono::milliseconds timeout) {
+  if (pid_ <= 0 || poll()) return status_;
   const auto end = std::chrono::steady_clock::now() + timeout;
-  while (!poll()) {
-    if (std::chrono::steady_clock::now() >= end) return std::nullopt;
-    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  for (;;) {
+    const auto left = std::chrono::ceil<std::chrono::milliseconds>(end - std::chrono::steady_clock::now());
+    pollfd p{pidfd_, POLLIN, 0};
+    const int r = ::poll(&p, 1, static_cast<int>(std::max<std::int64_t>(0, left.count())));
+    if (r < 0 && errno == EINTR) continue;  // a signal (e.g. the demo's ^C): wait on
+    break;
   }
-  return status_;
+  return poll();
 }
 
 int ChildProcess::stop(std::chrono::milliseconds grace) {

@@ -1,6 +1,7 @@
 #pragma once
 // A child process started by the demo and the bench (fork + exec), stopped for sure:
-// SIGTERM, then SIGKILL after a grace period, also from the destructor.
+// SIGTERM, then SIGKILL after a grace period, also from the destructor. Its exit is waited
+// for on a pidfd (poll with a timeout), not by polling waitpid.
 
 #include <chrono>
 #include <optional>
@@ -38,6 +39,7 @@ class ChildProcess {
 
  private:
   int pid_ = -1;
+  int pidfd_ = -1;  ///< readable once the child has exited
   std::optional<int> status_;
   std::string label_;
 };

@@ -9,8 +9,8 @@
 #include <cstdio>
 #include <map>
 #include <mutex>
+#include <optional>
 #include <string>
-#include <thread>
 
 #include "bus_cli_options.hpp"
 #include "commands.hpp"
@@ -22,6 +22,9 @@ namespace twistmocap::cli {
 namespace {
 
 using namespace std::chrono_literals;
+
+// How long a matched fusion may take to replay its latched calibration (loopback: a few ms).
+constexpr auto kLatchedReplay = 1s;
 
 const std::map<std::string, bus::CommandKind>& actions() {
   static const std::map<std::string, bus::CommandKind> a = {
@@ -68,15 +71,19 @@ int run_command(const CommandOptions& o) {
   };
   auto cal_reader = participant->make_reader<bus::Calibration>(ro);
   auto writer = participant->make_writer<bus::Command>();
-  if (!writer->wait_for_matched(1, std::chrono::milliseconds(static_cast<int>(o.timeout_s * 1000)))) {
+  const auto timeout = std::chrono::milliseconds(static_cast<int>(o.timeout_s * 1000));
+  if (!writer->wait_for_matched(1, timeout)) {
     std::fprintf(stderr, "twistmocap command: no fusion participant listens for commands (%s) after %.3g s\n",
                  describe(bo).c_str(), o.timeout_s);
     return 1;
   }
-  std::this_thread::sleep_for(200ms);  // the latched calibration of a running fusion arrives first
   std::uint64_t before = 0;
-  {
-    std::lock_guard lk(m);
+  if (o.wait_s > 0 && cal_reader->wait_for_matched(1, timeout)) {
+    // The fusion replays the calibration in use (transient local) once our reader matches its
+    // writer; it must not be taken for the new one. A fusion that has never calibrated this
+    // subject replays nothing, hence the bound.
+    std::unique_lock lk(m);
+    cv.wait_for(lk, kLatchedReplay, [&] { return latest.has_value(); });
     if (latest) before = latest->sequence_number;
   }
   bus::Command c;
@@ -90,12 +97,15 @@ int run_command(const CommandOptions& o) {
     std::fprintf(stderr, "twistmocap command: the middleware refused the command\n");
     return 1;
   }
+  // Reliable: once acknowledged the fusion holds it, and this process may leave.
+  if (!writer->wait_for_acknowledgments(timeout)) {
+    std::fprintf(stderr, "twistmocap command: the fusion participant did not acknowledge %s within %.3g s\n",
+                 o.action.c_str(), o.timeout_s);
+    return 1;
+  }
   std::printf("twistmocap command: sent %s to subject %u (%s)\n", o.action.c_str(), o.subject, describe(bo).c_str());
   std::fflush(stdout);
-  if (o.wait_s <= 0) {
-    std::this_thread::sleep_for(300ms);  // let the reliable writer deliver before we leave
-    return 0;
-  }
+  if (o.wait_s <= 0) return 0;
   std::unique_lock lk(m);
   const bool got = cv.wait_for(lk, std::chrono::duration<double>(o.wait_s),
                                [&] { return latest && latest->sequence_number > before; });

@@ -18,8 +18,11 @@ WORK=$(mktemp -d)
 pids=()
 cleanup() {
   for p in "${pids[@]}"; do kill -TERM "$p" 2>/dev/null; done
-  sleep 0.5
-  for p in "${pids[@]}"; do kill -KILL "$p" 2>/dev/null; done
+  # Each process gets up to 5 s (50 checks) to leave on SIGTERM; then SIGKILL.
+  for p in "${pids[@]}"; do
+    for _ in $(seq 50); do kill -0 "$p" 2>/dev/null || break; sleep 0.1; done
+    kill -KILL "$p" 2>/dev/null
+  done
   for ns in "$NS_I" "$NS_F" "$NS_E" "$NS_S"; do ip netns del "$ns" 2>/dev/null; done
   rm -rf "$WORK"
 }

@@ -6,18 +6,23 @@
 #include <gtest/gtest.h>
 
 #include <fcntl.h>
+#include <poll.h>
 #include <signal.h>
 #include <spawn.h>
+#include <sys/syscall.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
+#include <cerrno>
 #include <chrono>
+#include <cstdint>
+#include <cstring>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
 #include <string>
-#include <thread>
 #include <vector>
 
 #ifndef TWISTMOCAP_TEST_DOMAIN_ID
@@ -52,21 +57,29 @@ class Process {
     if (posix_spawn(&pid_, TWISTMOCAP_CLI, &fa, nullptr, argv.data(), environ) != 0) pid_ = -1;
     posix_spawn_file_actions_destroy(&fa);
   }
-  /// Waits for the exit (at most `timeout`, then SIGKILL) and returns its output.
+  /// Waits for the exit (at most `timeout`, then SIGKILL) and returns its output. The wait
+  /// is on a pidfd, which becomes readable when the child exits.
   Result wait(std::chrono::milliseconds timeout) {
     Result r;
     if (pid_ <= 0) return r;
-    const auto end = std::chrono::steady_clock::now() + timeout;
-    int status = 0;
-    while (waitpid(pid_, &status, WNOHANG) == 0) {
-      if (std::chrono::steady_clock::now() > end) {
-        kill(pid_, SIGKILL);
-        waitpid(pid_, &status, 0);
-        r.timed_out = true;
-        killed_any = true;
-        break;
+    const int pidfd = static_cast<int>(syscall(SYS_pidfd_open, pid_, 0));
+    if (pidfd >= 0) {
+      const auto end = std::chrono::steady_clock::now() + timeout;
+      for (;;) {
+        const auto left = std::chrono::ceil<std::chrono::milliseconds>(end - std::chrono::steady_clock::now());
+        pollfd p{pidfd, POLLIN, 0};
+        if (::poll(&p, 1, static_cast<int>(std::max<std::int64_t>(0, left.count()))) >= 0 || errno != EINTR) break;
       }
-      std::this_thread::sleep_for(20ms);
+      close(pidfd);
+    } else {
+      ADD_FAILURE() << "pidfd_open: " << std::strerror(errno);
+    }
+    int status = 0;
+    if (waitpid(pid_, &status, WNOHANG) != pid_) {  // still running (or no pidfd): time is up
+      kill(pid_, SIGKILL);
+      waitpid(pid_, &status, 0);
+      r.timed_out = true;
+      killed_any = true;
     }
     pid_ = -1;
     r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
