@@ -98,38 +98,53 @@ Calibration make_calibration(std::uint32_t subject, std::uint64_t seq) {
   return c;
 }
 
+/// A writer and a collecting reader on a fresh topic, each on its own participant
+/// (destroyed writer first, participants last).
+template <class T>
+struct Link {
+  std::unique_ptr<Participant> writer_side, reader_side;
+  Collector<T> got;
+  std::unique_ptr<Reader<T>> reader;
+  std::unique_ptr<Writer<T>> writer;
+};
+
+/// publish_until's condition: at least n samples arrived.
+auto at_least(std::size_t n) {
+  return [n](const auto& samples, const auto&) { return samples.size() >= n; };
+}
+
 class PubSub : public testing::TestWithParam<Combo> {
  protected:
   std::unique_ptr<Participant> writer_side() { return make_participant(loopback(GetParam().writer, "test_writer")); }
   std::unique_ptr<Participant> reader_side() { return make_participant(loopback(GetParam().reader, "test_reader")); }
+
+  template <class T>
+  std::unique_ptr<Link<T>> link(const std::string& base, std::optional<QosProfile> reader_qos = std::nullopt,
+                                std::int32_t strength = 0) {
+    const auto topic = unique_topic(base);
+    auto l = std::make_unique<Link<T>>();
+    l->writer_side = writer_side();
+    l->reader_side = reader_side();
+    l->reader = l->reader_side->template make_reader<T>(l->got.options(topic, reader_qos));
+    l->writer = l->writer_side->template make_writer<T>(writer_options(topic, strength));
+    return l;
+  }
 };
 
 TEST_P(PubSub, ImuSamplesArriveWithEqualValues) {
-  const auto topic = unique_topic("imu");
-  auto pw = writer_side();
-  auto pr = reader_side();
-  Collector<ImuSample> got;
-  auto reader = pr->make_reader<ImuSample>(got.options(topic));
-  auto writer = pw->make_writer<ImuSample>(writer_options(topic));
-  ASSERT_TRUE(publish_until<ImuSample>(*writer, got, [](int i) { return make_imu(7, 300, i); },
-                                       [](const auto& s, const auto&) { return s.size() >= 5; }));
+  auto l = link<ImuSample>("imu");
+  ASSERT_TRUE(publish_until<ImuSample>(*l->writer, l->got, [](int i) { return make_imu(7, 300, i); }, at_least(5)));
   // Best effort may drop some; every sample that arrived must equal the one written.
-  for (const auto& s : got.samples()) {
+  for (const auto& s : l->got.samples()) {
     const int i = static_cast<int>(s.sequence_number - 1000);
     EXPECT_EQ(s, make_imu(7, 300, i)) << "sequence " << s.sequence_number;
   }
 }
 
 TEST_P(PubSub, SkeletonRoundTripIsExact) {
-  const auto topic = unique_topic("skeleton");
-  auto pw = writer_side();
-  auto pr = reader_side();
-  Collector<Skeleton> got;
-  auto reader = pr->make_reader<Skeleton>(got.options(topic, QosProfile::SkeletonReliable));
-  auto writer = pw->make_writer<Skeleton>(writer_options(topic, 1));
-  ASSERT_TRUE(publish_until<Skeleton>(*writer, got, [](int i) { return make_skeleton(11, 1, i); },
-                                      [](const auto& s, const auto&) { return s.size() >= 3; }));
-  for (const auto& k : got.samples()) {
+  auto l = link<Skeleton>("skeleton", QosProfile::SkeletonReliable, 1);
+  ASSERT_TRUE(publish_until<Skeleton>(*l->writer, l->got, [](int i) { return make_skeleton(11, 1, i); }, at_least(3)));
+  for (const auto& k : l->got.samples()) {
     const int i = static_cast<int>(k.frame_sequence - 77);
     EXPECT_EQ(k, make_skeleton(11, 1, i)) << "frame " << k.frame_sequence;
   }
@@ -162,46 +177,30 @@ TEST_P(PubSub, LateJoinerReceivesLatestCalibration) {
 TEST_P(PubSub, SkeletonDisposeReachesReaderWithKey) {
   if (GetParam().writer == Vendor::Cyclone && GetParam().reader == Vendor::FastDds)
     GTEST_SKIP() << "Cyclone -> Fast DDS dispose on an exclusive-ownership topic is lost (docs/dds.md)";
-  const auto topic = unique_topic("dispose");
-  auto pw = writer_side();
-  auto pr = reader_side();
-  Collector<Skeleton> got;
-  auto reader = pr->make_reader<Skeleton>(got.options(topic, QosProfile::SkeletonReliable));
-  auto writer = pw->make_writer<Skeleton>(writer_options(topic));
-  ASSERT_TRUE(publish_until<Skeleton>(*writer, got, [](int i) { return make_skeleton(0x01020304, 1, i); },
-                                      [](const auto& s, const auto&) { return !s.empty(); }));
-  ASSERT_TRUE(writer->dispose({0x01020304, 0}));
-  EXPECT_TRUE(got.wait_event(ReaderEventKind::InstanceDisposed, kTimeout,
+  auto l = link<Skeleton>("dispose", QosProfile::SkeletonReliable);
+  ASSERT_TRUE(publish_until<Skeleton>(*l->writer, l->got, [](int i) { return make_skeleton(0x01020304, 1, i); },
+                                      at_least(1)));
+  ASSERT_TRUE(l->writer->dispose({0x01020304, 0}));
+  EXPECT_TRUE(l->got.wait_event(ReaderEventKind::InstanceDisposed, kTimeout,
                              [](const ReaderEvent& e) { return e.key.subject_id == 0x01020304u; }));
 }
 
 // Shared-ownership topics: dispose arrives both ways with the right key, also the two-part
 // ImuSample key (subject, sensor) — for Cyclone -> Fast DDS through the serialized-key form.
 TEST_P(PubSub, StatusDisposeReachesReaderWithKey) {
-  const auto topic = unique_topic("dispose_status");
-  auto pw = writer_side();
-  auto pr = reader_side();
-  Collector<Status> got;
-  auto reader = pr->make_reader<Status>(got.options(topic));
-  auto writer = pw->make_writer<Status>(writer_options(topic));
+  auto l = link<Status>("dispose_status");
   Status st;
   st.subject_id = 0x01020304;
-  ASSERT_TRUE(publish_until<Status>(*writer, got, [&](int) { return st; },
-                                    [](const auto& s, const auto&) { return !s.empty(); }));
-  ASSERT_TRUE(writer->dispose({0x01020304, 0}));
-  EXPECT_TRUE(got.wait_event(ReaderEventKind::InstanceDisposed, kTimeout,
+  ASSERT_TRUE(publish_until<Status>(*l->writer, l->got, [&](int) { return st; }, at_least(1)));
+  ASSERT_TRUE(l->writer->dispose({0x01020304, 0}));
+  EXPECT_TRUE(l->got.wait_event(ReaderEventKind::InstanceDisposed, kTimeout,
                              [](const ReaderEvent& e) { return e.key.subject_id == 0x01020304u; }));
 }
 
 TEST_P(PubSub, ImuDisposeNamesSubjectAndSensor) {
-  const auto topic = unique_topic("dispose_imu");
-  auto pw = writer_side();
-  auto pr = reader_side();
-  Collector<ImuSample> got;
-  auto reader = pr->make_reader<ImuSample>(got.options(topic));
-  auto writer = pw->make_writer<ImuSample>(writer_options(topic));
-  ASSERT_TRUE(publish_until<ImuSample>(*writer, got, [](int i) { return make_imu(0x11223344, 0x55667788, i); },
-                                       [](const auto& s, const auto&) { return !s.empty(); }));
+  auto l = link<ImuSample>("dispose_imu");
+  ASSERT_TRUE(publish_until<ImuSample>(*l->writer, l->got, [](int i) { return make_imu(0x11223344, 0x55667788, i); },
+                                       at_least(1)));
   auto disposed = [](const std::vector<ImuSample>&, const std::vector<ReaderEvent>& events) {
     for (const auto& e : events)
       if (e.kind == ReaderEventKind::InstanceDisposed && e.key.subject_id == 0x11223344u &&
@@ -212,31 +211,25 @@ TEST_P(PubSub, ImuDisposeNamesSubjectAndSensor) {
   // Best effort: repeat the dispose until it is seen.
   bool seen = false;
   for (int i = 0; i < 50 && !seen; ++i) {
-    writer->dispose({0x11223344, 0x55667788});
-    seen = got.wait_until(disposed, 100ms);
+    l->writer->dispose({0x11223344, 0x55667788});
+    seen = l->got.wait_until(disposed, 100ms);
   }
   EXPECT_TRUE(seen);
 }
 
 TEST_P(PubSub, DeadlineMissedNamesTheSilentSensor) {
-  const auto topic = unique_topic("deadline");
-  auto pw = writer_side();
-  auto pr = reader_side();
-  Collector<ImuSample> got;
-  auto reader = pr->make_reader<ImuSample>(got.options(topic));
-  {
-    auto writer = pw->make_writer<ImuSample>(writer_options(topic));
-    ASSERT_TRUE(publish_until<ImuSample>(*writer, got, [](int i) { return make_imu(3, 0x0A0B0C0D, i); },
-                                         [](const auto& s, const auto&) { return s.size() >= 3; }));
-    // The writer now stays alive but silent: the reader's 50 ms deadline must fire.
-    EXPECT_TRUE(got.wait_event(ReaderEventKind::DeadlineMissed, kTimeout, [](const ReaderEvent& e) {
-      return e.key.subject_id == 3u && e.key.sensor_id == 0x0A0B0C0Du;
-    }));
-    EXPECT_TRUE(got.wait_event(ReaderEventKind::LivelinessChanged, kTimeout,
-                               [](const ReaderEvent& e) { return e.alive_count >= 1; }));
-  }
+  auto l = link<ImuSample>("deadline");
+  ASSERT_TRUE(publish_until<ImuSample>(*l->writer, l->got, [](int i) { return make_imu(3, 0x0A0B0C0D, i); },
+                                       at_least(3)));
+  // The writer now stays alive but silent: the reader's 50 ms deadline must fire.
+  EXPECT_TRUE(l->got.wait_event(ReaderEventKind::DeadlineMissed, kTimeout, [](const ReaderEvent& e) {
+    return e.key.subject_id == 3u && e.key.sensor_id == 0x0A0B0C0Du;
+  }));
+  EXPECT_TRUE(l->got.wait_event(ReaderEventKind::LivelinessChanged, kTimeout,
+                                [](const ReaderEvent& e) { return e.alive_count >= 1; }));
+  l->writer.reset();
   // Writer gone: liveliness drops to zero alive writers.
-  EXPECT_TRUE(got.wait_event(ReaderEventKind::LivelinessChanged, kTimeout, [](const ReaderEvent& e) {
+  EXPECT_TRUE(l->got.wait_event(ReaderEventKind::LivelinessChanged, kTimeout, [](const ReaderEvent& e) {
     return e.alive_count == 0;
   }));
 }
@@ -365,12 +358,7 @@ TEST_P(PubSub, CommandAndStatusThroughTakeAndWait) {
 // (Across vendors the samples cross loopback UDP; within one vendor and process they are
 // delivered internally, and the test checks that the wait still answers true.)
 TEST_P(PubSub, AcknowledgedCommandsHaveAllArrived) {
-  const auto topic = unique_topic("acks");
-  auto pw = writer_side();
-  auto pr = reader_side();
-  Collector<Command> got;
-  auto reader = pr->make_reader<Command>(got.options(topic));
-  auto writer = pw->make_writer<Command>(writer_options(topic));
+  auto l = link<Command>("acks");
   constexpr std::uint32_t kProbe = 1000;
   constexpr std::uint32_t kCount = 60;
   auto command = [](std::uint32_t subject) {
@@ -383,21 +371,20 @@ TEST_P(PubSub, AcknowledgedCommandsHaveAllArrived) {
   };
   // A match does not prove data flows, and a volatile reader may skip what was written before
   // it was in step with the writer — and acknowledge it all the same. So: data flows first.
-  ASSERT_TRUE(publish_until<Command>(*writer, got, [&](int) { return command(kProbe); },
-                                     [](const auto& s, const auto&) { return !s.empty(); }));
-  ASSERT_TRUE(writer->wait_for_acknowledgments(kTimeout));
-  const std::size_t probes = got.samples().size();
+  ASSERT_TRUE(publish_until<Command>(*l->writer, l->got, [&](int) { return command(kProbe); }, at_least(1)));
+  ASSERT_TRUE(l->writer->wait_for_acknowledgments(kTimeout));
+  const std::size_t probes = l->got.samples().size();
   // One instance (subject) per command: keep-last 8 per instance never replaces one.
-  for (std::uint32_t i = 0; i < kCount; ++i) ASSERT_TRUE(writer->write(command(i)));
-  ASSERT_TRUE(writer->wait_for_acknowledgments(kTimeout));
-  auto received = got.samples();
+  for (std::uint32_t i = 0; i < kCount; ++i) ASSERT_TRUE(l->writer->write(command(i)));
+  ASSERT_TRUE(l->writer->wait_for_acknowledgments(kTimeout));
+  auto received = l->got.samples();
   ASSERT_EQ(received.size(), probes + kCount);
   received.erase(received.begin(), received.begin() + static_cast<std::ptrdiff_t>(probes));
   std::sort(received.begin(), received.end(),
             [](const Command& a, const Command& b) { return a.subject_id < b.subject_id; });
   for (std::uint32_t i = 0; i < kCount; ++i) EXPECT_EQ(received[i], command(i));
   // Nothing new written: acknowledged at once.
-  EXPECT_TRUE(writer->wait_for_acknowledgments(0ms));
+  EXPECT_TRUE(l->writer->wait_for_acknowledgments(0ms));
 }
 
 // The explicit-peers option, kept on loopback here (interface 127.0.0.1, peer by host name);
@@ -417,7 +404,7 @@ TEST_P(PubSub, PeersDiscoveryDeliversSamples) {
   auto reader = pr->make_reader<ImuSample>(got.options(topic));
   auto writer = pw->make_writer<ImuSample>(writer_options(topic));
   ASSERT_TRUE(publish_until<ImuSample>(*writer, got, [](int i) { return make_imu(1, 2, i); },
-                                       [](const auto& s, const auto&) { return !s.empty(); }));
+                                       at_least(1)));
   EXPECT_EQ(got.samples().front(), make_imu(1, 2, static_cast<int>(got.samples().front().sequence_number - 1000)));
 }
 

@@ -346,9 +346,9 @@ class FastWriter {
     dds::DataWriterQos qos = core_->publisher()->get_default_datawriter_qos();
     apply_common(setup.qos, qos);
     qos.ownership_strength().value = static_cast<std::uint32_t>(setup.ownership_strength);
-    // Readers acknowledge on a heartbeat, and Fast DDS piggybacks few: with its 3 s period a
-    // wait_for_acknowledgments lasts up to 3 s. Cyclone's 100 ms, unless the user's profile
-    // sets its own.
+    // Readers acknowledge on a heartbeat, and Fast DDS piggybacks few: with its 3 s default a
+    // wait_for_acknowledgments lasts up to 3 s. We take Cyclone's 100 ms, unless the user's
+    // profile sets a period.
     auto& heartbeat = qos.reliable_writer_qos().times.heartbeatPeriod;
     if (heartbeat == dds::DataWriterQos().reliable_writer_qos().times.heartbeatPeriod)
       heartbeat = to_duration(kHeartbeatPeriod);
