@@ -32,7 +32,8 @@ class ChildProcess {
   const std::string& label() const { return label_; }
   /// Exit status (128+signal when killed) once it ended; nullopt while it runs.
   std::optional<int> poll();
-  /// Waits up to `timeout`; the exit status, or nullopt if it still runs.
+  /// Waits up to `timeout` (returns as soon as it exits; a signal to us does not cut the
+  /// wait short); the exit status, or nullopt if it still runs.
   std::optional<int> wait_for(std::chrono::milliseconds timeout);
   /// SIGTERM, wait up to `grace`, then SIGKILL; returns the exit status.
   int stop(std::chrono::milliseconds grace = std::chrono::milliseconds(3000));

@@ -13,8 +13,8 @@
 #include <map>
 #include <memory>
 #include <mutex>
-#include <string>
 #include <optional>
+#include <string>
 #include <vector>
 
 #include "Calibration.h"
@@ -206,10 +206,10 @@ void apply_common(const bus::QosSpec& s, dds_qos_t* q) {
 /// The generated type and its topic descriptor for each bus value.
 template <class Bus>
 struct WireOf;
-#define TWISTMOCAP_CYCLONE_WIRE(T)                                                    \
-  template <>                                                                         \
-  struct WireOf<bus::T> {                                                             \
-    using Wire = twistmocap_msg_##T;                                                  \
+#define TWISTMOCAP_CYCLONE_WIRE(T)                                                      \
+  template <>                                                                           \
+  struct WireOf<bus::T> {                                                               \
+    using Wire = twistmocap_msg_##T;                                                    \
     static constexpr const dds_topic_descriptor_t* descriptor = &twistmocap_msg_##T##_desc; \
   };
 TWISTMOCAP_CYCLONE_WIRE(ImuSample)

@@ -239,10 +239,10 @@ class KeyBook {
 /// The generated type and its type support for each bus value.
 template <class Bus>
 struct WireOf;
-#define TWISTMOCAP_FAST_WIRE(T)       \
-  template <>                         \
-  struct WireOf<bus::T> {             \
-    using Wire = msg::T;              \
+#define TWISTMOCAP_FAST_WIRE(T)        \
+  template <>                          \
+  struct WireOf<bus::T> {              \
+    using Wire = msg::T;               \
     using PubSub = msg::T##PubSubType; \
   };
 TWISTMOCAP_FAST_WIRE(ImuSample)
