@@ -1,6 +1,7 @@
 #pragma once
 // A child process started by the demo and the bench (fork + exec), stopped for sure:
-// SIGTERM, then SIGKILL after a grace period, also from the destructor.
+// SIGTERM, then SIGKILL after a grace period, also from the destructor. Its exit is waited
+// for on a pidfd (poll with a timeout), not by polling waitpid.
 
 #include <chrono>
 #include <optional>
@@ -31,13 +32,15 @@ class ChildProcess {
   const std::string& label() const { return label_; }
   /// Exit status (128+signal when killed) once it ended; nullopt while it runs.
   std::optional<int> poll();
-  /// Waits up to `timeout`; the exit status, or nullopt if it still runs.
+  /// Waits up to `timeout` (returns as soon as it exits; a signal to us does not cut the
+  /// wait short); the exit status, or nullopt if it still runs.
   std::optional<int> wait_for(std::chrono::milliseconds timeout);
   /// SIGTERM, wait up to `grace`, then SIGKILL; returns the exit status.
   int stop(std::chrono::milliseconds grace = std::chrono::milliseconds(3000));
 
  private:
   int pid_ = -1;
+  int pidfd_ = -1;  ///< readable once the child has exited
   std::optional<int> status_;
   std::string label_;
 };
