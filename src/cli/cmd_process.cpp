@@ -111,7 +111,7 @@ int run_process(const ProcessOptions& o) {
   else model = make_body_model(1.75);
 
   OfflinePipelineParams params;
-  params.filter = o.filter == "madgwick" ? FilterKind::Madgwick : FilterKind::Tian;
+  params.filter.kind = o.filter == "madgwick" ? FilterKind::Madgwick : FilterKind::Tian;
   params.frame_rate_hz = o.frame_rate_hz;
 
   const bool tty = !o.quiet && isatty(2) != 0;

@@ -201,7 +201,7 @@ int run_simulate(const SimulateOptions& o) {
     }
   } else {
     OfflinePipelineParams fp;
-    fp.filter = qsource == "madgwick" ? FilterKind::Madgwick : FilterKind::Tian;
+    fp.filter.kind = qsource == "madgwick" ? FilterKind::Madgwick : FilterKind::Tian;
     for (std::size_t i = 0; i < mounts.size(); ++i)
       quats[i] = resample_stream(filter_stream(raw[i], fp), o.quaternion_rate_hz);
   }

@@ -78,7 +78,7 @@ BENCHMARK(BM_PipelineQuaternions)->Unit(benchmark::kMillisecond);
 void BM_PipelineRaw(benchmark::State& state) {
   const Recording& r = recording();
   OfflinePipelineParams p;
-  p.filter = state.range(0) == 0 ? FilterKind::Tian : FilterKind::Madgwick;
+  p.filter.kind = state.range(0) == 0 ? FilterKind::Tian : FilterKind::Madgwick;
   for (auto _ : state) benchmark::DoNotOptimize(run_offline_pipeline(r.model, r.map, r.raw, p));
   realtime(state, r.duration_s);
   state.SetLabel(state.range(0) == 0 ? "tian" : "madgwick");
@@ -110,7 +110,7 @@ BENCHMARK(BM_ProcessRawCsv)->Unit(benchmark::kMillisecond);
 void BM_FilterUpdatePerSample(benchmark::State& state) {
   const Recording& r = recording();
   OfflinePipelineParams p;
-  p.filter = state.range(0) == 0 ? FilterKind::Tian : FilterKind::Madgwick;
+  p.filter.kind = state.range(0) == 0 ? FilterKind::Tian : FilterKind::Madgwick;
   for (auto _ : state) benchmark::DoNotOptimize(filter_stream(r.raw[3], p));
   state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations()) * static_cast<std::int64_t>(r.raw[3].t_ns.size()));
   state.SetLabel(state.range(0) == 0 ? "tian" : "madgwick");

@@ -1,3 +1,4 @@
-# Orientation filters (Madgwick, adaptive-gain complementary) and BROAD's error metrics.
+# Orientation filters: the shared update path (filter_base.hpp), Madgwick, adaptive-gain
+# complementary, the run-time choice between them (any_filter), and BROAD's error metrics.
 target_sources(twistmocap_core PRIVATE orientation_filter.cpp madgwick_filter.cpp complementary_filter.cpp
-                                       orientation_error.cpp)
+                                       any_filter.cpp orientation_error.cpp)

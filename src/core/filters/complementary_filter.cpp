@@ -13,9 +13,9 @@ double complementary_gain(const ComplementaryParams& p, double acc_norm, double 
   const double k0 = 1.0 - std::exp(-p.gain_rate_per_s * dt);
   const double dev = std::abs(acc_norm / p.gravity_m_s2 - 1.0);
   double w_acc = 1.0;
-  if (dev >= p.acc_rejection_threshold) {
+  if (p.reject_acc && dev >= p.acc_rejection_threshold) {
     w_acc = 0.0;
-  } else if (dev > p.acc_soft_threshold) {
+  } else if (p.reject_acc && dev > p.acc_soft_threshold) {
     w_acc = (p.acc_rejection_threshold - dev) / (p.acc_rejection_threshold - p.acc_soft_threshold);
   }
   const double r = p.gyr_reference_rad_s > 0.0 ? gyr_norm / p.gyr_reference_rad_s : 0.0;
@@ -67,67 +67,19 @@ Eigen::Quaterniond gauss_newton_acc_mag(const Eigen::Quaterniond& q0, const Eige
   return q;
 }
 
-ComplementaryFilter::ComplementaryFilter(const ComplementaryParams& params) : params_(params) {}
-
-ComplementaryOutput ComplementaryFilter::update(const MargSample& sample, double dt) {
-  ComplementaryOutput out;
-  if (!usable_sample(sample, dt)) {
-    out.earth_R_sensor = state_.earth_R_sensor;
-    out.gyr_bias_rad_s = state_.rest.bias_rad_s;
-    out.health.initialized = state_.initialized;
-    out.health.input_rejected = true;
-    return out;
-  }
-  const Eigen::Vector3d& acc = sample.acc_m_s2;
-  const bool have_mag = params_.use_magnetometer && sample.mag_uT && sample.mag_uT->norm() > 1e-12;
-
-  const bool still = update_rest_bias(params_.rest, state_.rest, sample.gyr_rad_s, acc, dt);
-  Eigen::Quaterniond q = state_.earth_R_sensor;
-  if (!state_.initialized) {
-    if (params_.init_from_first_sample) {
-      q = initial_orientation(sample, have_mag, params_.earth_frame);
-    }
-    state_.initialized = true;
-  } else {
-    const Eigen::Vector3d w = sample.gyr_rad_s - state_.rest.bias_rad_s;
-    const Eigen::Quaterniond q_w = integrate_body_rate(q, w, dt);  // 1. prediction
-    const double acc_dev = std::abs(acc.norm() / params_.gravity_m_s2 - 1.0);
-    const bool acc_ok = !params_.reject_acc || acc_dev < params_.acc_rejection_threshold;
-    bool mag_ok = false;
-    if (have_mag) {
-      mag_ok = accept_mag(params_.mag, state_.mag, *sample.mag_uT, dip_reference_up(state_.mag, acc, q_w), dt);
-      out.health.mag_rejected = !mag_ok;
-    }
-    out.health.acc_rejected = !acc_ok;
-    double k = 0.0;
-    if (params_.reject_acc) {
-      k = complementary_gain(params_, acc.norm(), w.norm(), dt);
-    } else {
-      ComplementaryParams p = params_;
-      p.acc_soft_threshold = p.acc_rejection_threshold = 1e300;  // acc weight 1
-      k = complementary_gain(p, acc.norm(), w.norm(), dt);
-    }
-    q = q_w;
-    if (acc_ok && k > 0.0) {
-      // 2. Gauss–Newton measurement quaternion, started at the prediction.
-      Eigen::Quaterniond q_m = gauss_newton_acc_mag(q_w, acc, mag_ok ? &*sample.mag_uT : nullptr, params_.earth_frame,
-                                                    params_.mag_weight, params_.gauss_newton_iterations,
-                                                    params_.gauss_newton_damping);
-      if (q_m.dot(q_w) < 0.0) q_m.coeffs() = -q_m.coeffs();
-      // 3. Complementary fusion, linear in the quaternion components then normalised.
-      q.coeffs() = (1.0 - k) * q_w.coeffs() + k * q_m.coeffs();
-      q.normalize();
-      out.gain = k;
-      out.health.mag_used = mag_ok;
-    }
-  }
-  state_.earth_R_sensor = q;
-  out.earth_R_sensor = q;
-  out.gyr_bias_rad_s = state_.rest.bias_rad_s;
-  out.health.initialized = true;
-  out.health.still = still;
-  out.health.bias_converged = state_.rest.total_still_s >= params_.rest.converged_rest_time_s;
-  return out;
+Eigen::Quaterniond ComplementaryCorrection::correct(const ComplementaryParams& p, const Eigen::Quaterniond& q,
+                                                    const CorrectionInput& in) {
+  const Eigen::Quaterniond q_w = integrate_body_rate(q, in.gyr_rad_s, in.dt_s);  // 1. prediction
+  const double k = in.acc_ok ? complementary_gain(p, in.acc_m_s2.norm(), in.gyr_rad_s.norm(), in.dt_s) : 0.0;
+  if (!(k > 0.0)) return q_w;
+  // 2. Gauss–Newton measurement quaternion, started at the prediction.
+  Eigen::Quaterniond q_m = gauss_newton_acc_mag(q_w, in.acc_m_s2, in.mag_uT, p.earth_frame, p.mag_weight,
+                                                p.gauss_newton_iterations, p.gauss_newton_damping);
+  if (q_m.dot(q_w) < 0.0) q_m.coeffs() = -q_m.coeffs();
+  // 3. Complementary fusion, linear in the quaternion components then normalised.
+  Eigen::Quaterniond out;
+  out.coeffs() = (1.0 - k) * q_w.coeffs() + k * q_m.coeffs();
+  return out.normalized();
 }
 
 }  // namespace twistmocap

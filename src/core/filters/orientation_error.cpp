@@ -4,6 +4,8 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "twistmocap/core/lie/units.hpp"
+
 namespace twistmocap {
 
 OrientationError orientation_error(const Eigen::Quaterniond& estimate, const Eigen::Quaterniond& reference) {
@@ -42,10 +44,9 @@ OrientationRmse orientation_rmse(const std::vector<Eigen::Quaterniond>& estimate
     out.total_deg = out.heading_deg = out.inclination_deg = std::nan("");
     return out;
   }
-  const double to_deg = 180.0 / M_PI;
-  out.total_deg = std::sqrt(st / n) * to_deg;
-  out.heading_deg = std::sqrt(sh / n) * to_deg;
-  out.inclination_deg = std::sqrt(si / n) * to_deg;
+  out.total_deg = std::sqrt(st / n) * kDegPerRad;
+  out.heading_deg = std::sqrt(sh / n) * kDegPerRad;
+  out.inclination_deg = std::sqrt(si / n) * kDegPerRad;
   return out;
 }
 

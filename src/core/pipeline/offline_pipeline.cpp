@@ -49,8 +49,10 @@ class Progress {
   double last_ = -1.0;
 };
 
-template <class Filter>
-QuaternionStream run_filter(Filter filter, const RawStream& raw, std::size_t* rejected) {
+}  // namespace
+
+QuaternionStream filter_stream(const RawStream& raw, const OfflinePipelineParams& params, std::size_t* rejected) {
+  AnyFilter filter(params.filter);
   QuaternionStream out;
   out.sensor = raw.sensor;
   out.t_ns = raw.t_ns;
@@ -60,7 +62,7 @@ QuaternionStream run_filter(Filter filter, const RawStream& raw, std::size_t* re
   std::size_t bad = 0;
   for (std::size_t i = 0; i < n; ++i) {
     const double dt = i == 0 ? first_dt : static_cast<double>(raw.t_ns[i] - raw.t_ns[i - 1]) * 1e-9;
-    const auto o = filter.update(raw.samples[i], dt);
+    const FilterOutput o = filter.update(raw.samples[i], dt);
     if (o.health.input_rejected) {
       ++bad;
       out.earth_R_sensor[i] = (i > 0) ? out.earth_R_sensor[i - 1] : kNaNQuaternion;
@@ -70,13 +72,6 @@ QuaternionStream run_filter(Filter filter, const RawStream& raw, std::size_t* re
   }
   if (rejected) *rejected = bad;
   return out;
-}
-
-}  // namespace
-
-QuaternionStream filter_stream(const RawStream& raw, const OfflinePipelineParams& params, std::size_t* rejected) {
-  if (params.filter == FilterKind::Madgwick) return run_filter(MadgwickFilter(params.madgwick), raw, rejected);
-  return run_filter(ComplementaryFilter(params.tian), raw, rejected);
 }
 
 Eigen::Quaterniond sample_at(const QuaternionStream& s, std::int64_t t_ns, std::size_t& cursor) {

@@ -10,15 +10,15 @@
 
 #include "twistmocap/core/filters/orientation_filter.hpp"
 #include "twistmocap/core/lie/so3.hpp"
+#include "twistmocap/core/lie/units.hpp"
 
 namespace twistmocap::test {
 
 inline constexpr double kG = 9.81;
-inline constexpr double kDeg = M_PI / 180.0;
 
 /// Earth field in ENU: 48 µT, dip 64° (Berlin-like), north = +y.
 inline Eigen::Vector3d earth_field_enu() {
-  const double dip = 64.0 * kDeg;
+  const double dip = 64.0 * kRadPerDeg;
   return 48.0 * Eigen::Vector3d(0.0, std::cos(dip), -std::sin(dip));
 }
 

@@ -10,6 +10,7 @@
 #include "twistmocap/core/filters/complementary_filter.hpp"
 #include "twistmocap/core/filters/madgwick_filter.hpp"
 #include "twistmocap/core/filters/orientation_error.hpp"
+#include "twistmocap/core/lie/units.hpp"
 #include "twistmocap/io/broad_hdf5.hpp"
 #include "twistmocap/io/error.hpp"
 
@@ -19,7 +20,6 @@ namespace {
 const std::string kDir = std::string(TWISTMOCAP_TEST_DATA) + "/broad/";
 const std::string kSlow = kDir + "02_undisturbed_slow_rotation_B_38s-53s.hdf5";
 const std::string kMagnet = kDir + "30_disturbed_stationary_magnet_C_27s-42s.hdf5";
-constexpr double kDeg = M_PI / 180.0;
 
 TEST(BroadHdf5, ReadsExtract) {
   const io::BroadTrial t = io::read_broad_trial(kSlow);
@@ -86,7 +86,7 @@ TEST(BroadMetric, KnownErrorsOnRealTruth) {
   double s_psi = 0.0, s_theta = 0.0;
   std::size_t n = 0;
   for (std::size_t i = 0; i < t.size(); ++i) {
-    const double psi = 10 * kDeg * u(rng), theta = 5 * kDeg * u(rng);
+    const double psi = 10 * kRadPerDeg * u(rng), theta = 5 * kRadPerDeg * u(rng);
     const Eigen::Vector3d axis(u(rng), u(rng), 0.0);
     est[i] = Eigen::Quaterniond(Eigen::AngleAxisd(psi, Eigen::Vector3d::UnitZ())) *
              Eigen::Quaterniond(Eigen::AngleAxisd(theta, axis.normalized())) * t.opt_quat[i];
@@ -98,8 +98,8 @@ TEST(BroadMetric, KnownErrorsOnRealTruth) {
   }
   const OrientationRmse r = orientation_rmse(est, t.opt_quat, t.movement);
   EXPECT_EQ(r.samples, n);
-  EXPECT_NEAR(r.heading_deg, std::sqrt(s_psi / n) / kDeg, 1e-9);
-  EXPECT_NEAR(r.inclination_deg, std::sqrt(s_theta / n) / kDeg, 1e-9);
+  EXPECT_NEAR(r.heading_deg, std::sqrt(s_psi / n) * kDegPerRad, 1e-9);
+  EXPECT_NEAR(r.inclination_deg, std::sqrt(s_theta / n) * kDegPerRad, 1e-9);
 }
 
 template <class Filter>

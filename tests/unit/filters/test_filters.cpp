@@ -13,7 +13,6 @@
 namespace twistmocap {
 namespace {
 
-using test::kDeg;
 using test::SimOptions;
 using test::SimSample;
 using test::simulate;
@@ -81,14 +80,14 @@ TYPED_TEST(FilterTest, StaticConvergenceFromWrongOrientation) {
   const auto s = simulate(o);
   // Start 30° off in inclination and 90° off in heading. (Madgwick's gradient couples the magnetometer
   // into inclination, so from larger heading errors it needs much longer.)
-  const Eigen::Quaterniond wrong = about(Eigen::Vector3d::UnitZ(), 90 * kDeg) * about({1, 0, 0}, 30 * kDeg) * o.start;
+  const Eigen::Quaterniond wrong = about(Eigen::Vector3d::UnitZ(), 90 * kRadPerDeg) * about({1, 0, 0}, 30 * kRadPerDeg) * o.start;
   auto f = TestFixture::started_at(typename TestFixture::Params{}, wrong);
   const auto est = TestFixture::run(f, s, 0.01);
   const OrientationError e0 = orientation_error(est.front(), s.front().earth_R_sensor);
   const OrientationError e = orientation_error(est.back(), s.back().earth_R_sensor);
-  EXPECT_GT(e0.total_rad, 60 * kDeg);
-  EXPECT_LT(e.inclination_rad, 1.0 * kDeg);
-  EXPECT_LT(e.heading_rad, 1.0 * kDeg);
+  EXPECT_GT(e0.total_rad, 60 * kRadPerDeg);
+  EXPECT_LT(e.inclination_rad, 1.0 * kRadPerDeg);
+  EXPECT_LT(e.heading_rad, 1.0 * kRadPerDeg);
 }
 
 TYPED_TEST(FilterTest, TracksSimulatedMotionNoiseFree) {
@@ -176,10 +175,10 @@ TYPED_TEST(FilterTest, MagneticDisturbanceDoesNotPullHeading) {
     return worst;
   };
   bool flagged = false;
-  EXPECT_LT(heading_excursion(true, flagged), 0.5 * kDeg);
+  EXPECT_LT(heading_excursion(true, flagged), 0.5 * kRadPerDeg);
   EXPECT_TRUE(flagged);
   // Without rejection the same window pulls the heading far: the test can see a broken rejector.
-  EXPECT_GT(heading_excursion(false, flagged), 5.0 * kDeg);
+  EXPECT_GT(heading_excursion(false, flagged), 5.0 * kRadPerDeg);
 }
 
 TYPED_TEST(FilterTest, AccelerationBurstIsRejected) {
@@ -206,9 +205,9 @@ TYPED_TEST(FilterTest, AccelerationBurstIsRejected) {
     return worst;
   };
   bool flagged = false;
-  EXPECT_LT(worst_inclination(true, flagged), 0.2 * kDeg);
+  EXPECT_LT(worst_inclination(true, flagged), 0.2 * kRadPerDeg);
   EXPECT_TRUE(flagged);
-  EXPECT_GT(worst_inclination(false, flagged), 2.0 * kDeg);
+  EXPECT_GT(worst_inclination(false, flagged), 2.0 * kRadPerDeg);
 }
 
 TYPED_TEST(FilterTest, SixDModeKeepsInclinationLeavesHeadingFree) {
@@ -217,7 +216,7 @@ TYPED_TEST(FilterTest, SixDModeKeepsInclinationLeavesHeadingFree) {
   o.start = about({0.3, -1, 0.2}, 0.9);
   const auto s = simulate(o);
   // Correct inclination, 40° heading offset at start.
-  const Eigen::Quaterniond off = about(Eigen::Vector3d::UnitZ(), 40 * kDeg) * o.start;
+  const Eigen::Quaterniond off = about(Eigen::Vector3d::UnitZ(), 40 * kRadPerDeg) * o.start;
   typename TestFixture::Params p6;
   p6.use_magnetometer = false;
   p6.rest.enabled = false;

@@ -5,11 +5,11 @@
 #include <random>
 
 #include "twistmocap/core/filters/orientation_error.hpp"
+#include "twistmocap/core/lie/units.hpp"
 
 namespace twistmocap {
 namespace {
 
-constexpr double kDeg = M_PI / 180.0;
 
 Eigen::Quaterniond about(const Eigen::Vector3d& axis, double angle) {
   return Eigen::Quaterniond(Eigen::AngleAxisd(angle, axis.normalized()));
@@ -20,8 +20,8 @@ TEST(OrientationError, SplitsKnownHeadingAndInclination) {
   std::uniform_real_distribution<double> u(-1.0, 1.0);
   for (int i = 0; i < 200; ++i) {
     const Eigen::Quaterniond ref = Eigen::Quaterniond::UnitRandom();
-    const double psi = 170 * kDeg * u(rng);
-    const double theta = 170 * kDeg * u(rng);
+    const double psi = 170 * kRadPerDeg * u(rng);
+    const double theta = 170 * kRadPerDeg * u(rng);
     const Eigen::Vector3d horizontal(u(rng), u(rng), 0.0);
     const Eigen::Quaterniond err = about(Eigen::Vector3d::UnitZ(), psi) * about(horizontal, theta);
     const Eigen::Quaterniond est = err * ref;
@@ -37,11 +37,11 @@ TEST(OrientationError, SplitsKnownHeadingAndInclination) {
 
 TEST(OrientationError, ErrorIsInTheEarthFrame) {
   // A rotation about the sensor's own axis is heading only if that axis is vertical.
-  const Eigen::Quaterniond ref = about({1, 0, 0}, 90 * kDeg);  // sensor z now horizontal
-  const Eigen::Quaterniond est = ref * about(Eigen::Vector3d::UnitZ(), 10 * kDeg);
+  const Eigen::Quaterniond ref = about({1, 0, 0}, 90 * kRadPerDeg);  // sensor z now horizontal
+  const Eigen::Quaterniond est = ref * about(Eigen::Vector3d::UnitZ(), 10 * kRadPerDeg);
   const OrientationError e = orientation_error(est, ref);
   EXPECT_NEAR(e.heading_rad, 0.0, 1e-12);
-  EXPECT_NEAR(e.inclination_rad, 10 * kDeg, 1e-12);
+  EXPECT_NEAR(e.inclination_rad, 10 * kRadPerDeg, 1e-12);
 }
 
 TEST(OrientationRmse, RmsOverMaskSkipsNaN) {
@@ -52,7 +52,7 @@ TEST(OrientationRmse, RmsOverMaskSkipsNaN) {
   for (int i = 0; i < 10; ++i) {
     const Eigen::Quaterniond r = Eigen::Quaterniond::UnitRandom();
     ref.push_back(r);
-    est.push_back(about(Eigen::Vector3d::UnitZ(), (i % 2 ? 3 : 4) * kDeg) * r);
+    est.push_back(about(Eigen::Vector3d::UnitZ(), (i % 2 ? 3 : 4) * kRadPerDeg) * r);
     use.push_back(true);
   }
   ref.push_back(Eigen::Quaterniond(nan, nan, nan, nan));

@@ -140,7 +140,7 @@ TEST_P(Noisy, Mpu9250RawThroughFilterAndCalibrationTracksMovingAngles) {
     raw.push_back(std::move(x));
   }
   OfflinePipelineParams p;
-  p.filter = GetParam().filter;
+  p.filter.kind = GetParam().filter;
   const OfflineResult r = run_offline_pipeline(s.model, s.map, raw, p);
   ASSERT_TRUE(r.calibrated);
   EXPECT_NEAR(r.calibration.facing_rad, -0.4, 0.05);
@@ -241,7 +241,7 @@ TEST(OfflinePipeline, FilterStreamMarksUninitialisedAndRepeatsOnRejectedSamples)
   raw.samples.push_back({Eigen::Vector3d::Zero(), Eigen::Vector3d(0, 0, 9.81), std::nullopt});
   raw.samples.push_back({Eigen::Vector3d(nan, 0, 0), Eigen::Vector3d(0, 0, 9.81), std::nullopt});
   OfflinePipelineParams p;
-  p.tian.use_magnetometer = false;
+  p.filter.tian.use_magnetometer = false;
   std::size_t rejected = 0;
   const QuaternionStream q = filter_stream(raw, p, &rejected);
   EXPECT_EQ(rejected, 2u);

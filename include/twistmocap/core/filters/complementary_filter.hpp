@@ -9,60 +9,35 @@
 // the rotation rate is high (the accelerometer then sees more than gravity). docs/filters.md says
 // exactly which parts are the paper's and which are our reading of it.
 
-#include "twistmocap/core/filters/orientation_filter.hpp"
+#include "twistmocap/core/filters/filter_base.hpp"
 
 namespace twistmocap {
 
-struct ComplementaryParams {
+/// acc_rejection_threshold (CommonFilterParams) is where the acc weight reaches 0.
+struct ComplementaryParams : CommonFilterParams {
   double gain_rate_per_s = 2.0;        ///< convergence rate of the fusion at rest, 1/s: k₀ = 1 − exp(−rate·Δt); 2.0
-  double acc_soft_threshold = 0.02;    ///< | |acc|/g − 1 | up to which the acc weight stays 1 (fraction); 2 %
-  double acc_rejection_threshold = 0.1;  ///< … falling linearly to 0 here: correction skipped, flagged; 10 %
+  double acc_soft_threshold = 0.02;    ///< | |acc|/g − 1 | up to which the acc weight stays 1, falling linearly to
+                                       ///< 0 at acc_rejection_threshold (fraction); 2 %
   double gyr_reference_rad_s = 3.0;    ///< rate weight 1 / (1 + (|ω|/ω_ref)²), rad/s; 3 rad/s
   double mag_weight = 1.0;             ///< weight of the magnetometer residuals in the Gauss–Newton fit; 1
   int gauss_newton_iterations = 2;     ///< Gauss–Newton iterations per sample, from q_ω; 2
   double gauss_newton_damping = 1e-6;  ///< Levenberg damping λ in (JᵀJ + λI): keeps yaw fixed in 6D; 1e-6
-  bool use_magnetometer = true;        ///< false → 6D: acc only, heading free; true
-  EarthFrame earth_frame = EarthFrame::Enu;  ///< frame of earth_R_sensor; ENU
-  double gravity_m_s2 = 9.81;          ///< expected |acc| at rest, m/s²; 9.81
-  bool reject_acc = true;              ///< apply the acc weight / rejection; false → weight 1 always; true
-  bool init_from_first_sample = true;  ///< first valid sample sets the orientation; true
-  RestBiasParams rest{};               ///< gyro bias at rest
-  MagRejectionParams mag{};            ///< magnetic disturbance rejection
 };
 
-struct ComplementaryState {
-  Eigen::Quaterniond earth_R_sensor = Eigen::Quaterniond::Identity();
-  bool initialized = false;
-  RestBiasState rest{};
-  MagRejectionState mag{};
+/// Tian's step: gyro prediction q_ω, Gauss–Newton measurement quaternion q_∇, blend with the gain k.
+struct ComplementaryCorrection {
+  static Eigen::Quaterniond correct(const ComplementaryParams& p, const Eigen::Quaterniond& q,
+                                    const CorrectionInput& in);
 };
 
-struct ComplementaryOutput {
-  Eigen::Quaterniond earth_R_sensor = Eigen::Quaterniond::Identity();
-  Eigen::Vector3d gyr_bias_rad_s = Eigen::Vector3d::Zero();
-  double gain = 0.0;  ///< the adaptive gain k used in this update (0 when the correction was skipped)
-  FilterHealth health{};
-};
-
-class ComplementaryFilter {
+class ComplementaryFilter : public FilterBase<ComplementaryParams, ComplementaryCorrection> {
  public:
-  explicit ComplementaryFilter(const ComplementaryParams& params = {});
-
-  /// One update with a sample taken dt_s after the previous one. A bad sample (NaN/Inf, zero acc,
-  /// dt ≤ 0 or not finite) is skipped: state unchanged, health.input_rejected set.
-  ComplementaryOutput update(const MargSample& sample, double dt_s);
-
-  const ComplementaryParams& params() const { return params_; }
-  const ComplementaryState& state() const { return state_; }
-  void set_state(const ComplementaryState& s) { state_ = s; }
-  void reset() { state_ = ComplementaryState{}; }
-
- private:
-  ComplementaryParams params_;
-  ComplementaryState state_;
+  using FilterBase::FilterBase;
 };
+using ComplementaryState = FilterState;
 
-/// The adaptive gain (without rejection): k = (1 − exp(−rate·Δt)) · w_acc · w_gyr, see ComplementaryParams.
+/// The adaptive gain k = (1 − exp(−rate·Δt)) · w_acc · w_gyr, see ComplementaryParams (w_acc = 1 when
+/// reject_acc is false).
 double complementary_gain(const ComplementaryParams& p, double acc_norm_m_s2, double gyr_norm_rad_s, double dt_s);
 
 /// Gauss–Newton estimate of earth_R_sensor from acc (and mag, if given) started from q0: minimises

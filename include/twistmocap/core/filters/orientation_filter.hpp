@@ -1,6 +1,6 @@
 #pragma once
 // What every orientation filter of an IMU node shares: the earth frame as a type, the raw sample,
-// the health flags, and the two helpers both filters use for robustness — rest detection with
+// the health flags, and the two helpers every filter uses for robustness — rest detection with
 // gyro-bias learning, and the magnetic reference (norm, dip) that magnetic disturbances are judged by.
 // Conventions: earth_R_sensor maps sensor coordinates to earth coordinates (v_earth = q * v_sensor);
 // the accelerometer measures specific force, so at rest acc = earth_R_sensorᵀ · (0, 0, +g).
@@ -37,7 +37,14 @@ struct FilterHealth {
   bool mag_used = false;        ///< this update corrected heading with the magnetometer
 };
 
-/// Rest detector and gyroscope bias estimator parameters (shared by both filters).
+/// What every filter's update returns.
+struct FilterOutput {
+  Eigen::Quaterniond earth_R_sensor = Eigen::Quaterniond::Identity();  ///< the estimate after this sample
+  FilterHealth health{};
+  Eigen::Vector3d gyr_bias_rad_s = Eigen::Vector3d::Zero();  ///< the gyro bias the update subtracted, rad/s
+};
+
+/// Rest detector and gyroscope bias estimator parameters (shared by every filter).
 struct RestBiasParams {
   bool enabled = true;                ///< learn the gyro bias at rest; default on
   double lowpass_tau_s = 0.5;         ///< time constant of the low-pass filters the detector looks at, s; 0.5
@@ -64,7 +71,7 @@ struct RestBiasState {
 bool update_rest_bias(const RestBiasParams& p, RestBiasState& s, const Eigen::Vector3d& gyr_rad_s,
                       const Eigen::Vector3d& acc_m_s2, double dt_s);
 
-/// Magnetic disturbance detection against a reference learned at start (shared by both filters).
+/// Magnetic disturbance detection against a reference learned at start (shared by every filter).
 struct MagRejectionParams {
   bool enabled = true;                 ///< reject disturbed magnetometer samples; default on
   double learn_time_s = 1.0;           ///< the reference (norm, dip) is the average over the first valid seconds, s
@@ -91,30 +98,31 @@ double dip_angle(const Eigen::Vector3d& mag, const Eigen::Vector3d& up_sensor);
 bool accept_mag(const MagRejectionParams& p, MagRejectionState& s, const Eigen::Vector3d& mag,
                 const Eigen::Vector3d& up_sensor, double dt_s);
 
-/// earth_R_sensor from one accelerometer sample (inclination; heading chosen so that the sensor's
-/// x axis projects onto earth x where possible). Precondition: acc finite and non-zero.
 /// Whether a raw sample can be used at all: finite gyro, acc (non-zero) and mag (if any), dt > 0.
-/// Both filters skip the update and flag input_rejected otherwise, leaving their state untouched.
+/// The update path (filter_base.hpp) skips the update and flags input_rejected otherwise.
 bool usable_sample(const MargSample& sample, double dt_s);
 
 /// The first orientation of a filter: from gravity and, with a magnetometer, north.
 Eigen::Quaterniond initial_orientation(const MargSample& sample, bool use_mag, EarthFrame frame);
 
+/// earth_R_sensor from one accelerometer sample (inclination; heading chosen so that the sensor's
+/// x axis projects onto earth x where possible). Precondition: acc finite and non-zero.
 Eigen::Quaterniond orientation_from_acc(const Eigen::Vector3d& acc);
 /// earth_R_sensor from acc and mag (TRIAD with gravity exact). Precondition: finite, non-parallel.
 Eigen::Quaterniond orientation_from_acc_mag(const Eigen::Vector3d& acc, const Eigen::Vector3d& mag,
                                             EarthFrame frame);
 
 /// The sensor-frame "up" the dip is measured against: the accelerometer while the reference is being
-/// learned (the estimate may still be wrong then), the estimate's earth_R_sensorᵀ e_z afterwards (the
-/// accelerometer also sees linear acceleration).
+/// learned (the estimate may still be wrong then); afterwards the estimate's earth_R_sensorᵀ e_z turned
+/// by this sample's rate ω over dt (u̇ = u × ω, first order), so that it is the up of this sample
+/// rather than of the previous one (the accelerometer also sees linear acceleration).
 inline Eigen::Vector3d dip_reference_up(const MagRejectionState& s, const Eigen::Vector3d& acc,
-                                        const Eigen::Quaterniond& earth_R_sensor) {
-  return s.learned ? Eigen::Vector3d(earth_R_sensor.conjugate() * Eigen::Vector3d::UnitZ()) : acc.normalized();
+                                        const Eigen::Quaterniond& earth_R_sensor, const Eigen::Vector3d& w_rad_s,
+                                        double dt_s) {
+  if (!s.learned) return acc.normalized();
+  const Eigen::Vector3d up = earth_R_sensor.conjugate() * Eigen::Vector3d::UnitZ();
+  return (up + dt_s * up.cross(w_rad_s)).normalized();
 }
-
-/// True if every component is finite.
-inline bool all_finite(const Eigen::Vector3d& v) { return v.allFinite(); }
 
 /// q · exp(ω dt) in quaternion form: exact integration of a constant body rate over dt (q̇ = ½ q ⊗ ω).
 Eigen::Quaterniond integrate_body_rate(const Eigen::Quaterniond& q, const Eigen::Vector3d& w_rad_s, double dt_s);

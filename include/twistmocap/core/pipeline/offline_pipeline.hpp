@@ -19,12 +19,9 @@
 
 #include "twistmocap/core/body/body_model.hpp"
 #include "twistmocap/core/calibration/calibrator.hpp"
-#include "twistmocap/core/filters/complementary_filter.hpp"
-#include "twistmocap/core/filters/filter_kind.hpp"
+#include "twistmocap/core/filters/any_filter.hpp"
 #include "twistmocap/core/frame/frame_solver.hpp"
-#include "twistmocap/core/filters/madgwick_filter.hpp"
 #include "twistmocap/core/sim/motion.hpp"
-#include "twistmocap/core/filters/orientation_filter.hpp"
 #include "twistmocap/core/body/sensor_map.hpp"
 #include "twistmocap/core/frame/skeleton_frame.hpp"
 
@@ -45,16 +42,14 @@ struct QuaternionStream {
 };
 
 struct OfflinePipelineParams {
-  FilterKind filter = FilterKind::Tian;   ///< raw input only
-  ComplementaryParams tian{};             ///< FilterKind::Tian
-  MadgwickParams madgwick{};              ///< FilterKind::Madgwick
+  FilterParams filter{};                  ///< which orientation filter, with its parameters; raw input only
   double frame_rate_hz = 40.0;            ///< skeleton frame rate [Hz], > 0
   CalibrationProcedure procedure{};       ///< default: N-pose, then T-pose (facing from the arms)
   CalibratorParams calibrator{};
   FrameSolverParams solver{};
 };
 
-/// Runs the selected filter over one sensor's raw samples. Output: one earth_R_sensor per input
+/// Runs the chosen filter (params.filter) over one sensor's raw samples. Output: one earth_R_sensor per input
 /// sample (same stamps); samples before the filter is initialised, or NaN input before that,
 /// give a NaN quaternion (the frame solver then flags the segment NonFinite); a rejected sample
 /// repeats the previous estimate. The first sample's dt is taken as the median sample spacing.
