@@ -1,5 +1,5 @@
 // Cost of one orientation-filter update (ns per sample), 6D and 9D, Madgwick and the adaptive-gain
-// complementary filter. Inputs: a slowly rotating simulated sensor with noise, precomputed, so the
+// complementary filter, directly and through AnyFilter (the run-time choice the nodes hold). Inputs: a slowly rotating simulated sensor with noise, precomputed, so the
 // loop measures the update alone. Run: bench_filters --benchmark_repetitions=10
 //   --benchmark_report_aggregates_only=true   (read the median).
 #include <benchmark/benchmark.h>
@@ -8,8 +8,7 @@
 #include <random>
 #include <vector>
 
-#include "twistmocap/core/filters/complementary_filter.hpp"
-#include "twistmocap/core/filters/madgwick_filter.hpp"
+#include "twistmocap/core/filters/any_filter.hpp"
 
 namespace {
 
@@ -32,11 +31,8 @@ std::vector<MargSample> samples(bool with_mag) {
   return out;
 }
 
-template <class Filter, class Params>
-void run(benchmark::State& state, bool with_mag) {
-  Params p;
-  p.use_magnetometer = with_mag;
-  Filter f(p);
+template <class Filter>
+void loop(benchmark::State& state, Filter& f, bool with_mag) {
   const auto in = samples(with_mag);
   std::size_t i = 0;
   for (auto _ : state) {
@@ -47,6 +43,22 @@ void run(benchmark::State& state, bool with_mag) {
   state.SetItemsProcessed(state.iterations());
 }
 
+template <class Filter, class Params>
+void run(benchmark::State& state, bool with_mag) {
+  Params p;
+  p.use_magnetometer = with_mag;
+  Filter f(p);
+  loop(state, f, with_mag);
+}
+
+void run_any(benchmark::State& state, twistmocap::FilterKind kind, bool with_mag) {
+  twistmocap::FilterParams p;
+  p.kind = kind;
+  p.tian.use_magnetometer = p.madgwick.use_magnetometer = with_mag;
+  twistmocap::AnyFilter f(p);
+  loop(state, f, with_mag);
+}
+
 void BM_Madgwick6D(benchmark::State& s) { run<twistmocap::MadgwickFilter, twistmocap::MadgwickParams>(s, false); }
 void BM_Madgwick9D(benchmark::State& s) { run<twistmocap::MadgwickFilter, twistmocap::MadgwickParams>(s, true); }
 void BM_Complementary6D(benchmark::State& s) {
@@ -55,11 +67,15 @@ void BM_Complementary6D(benchmark::State& s) {
 void BM_Complementary9D(benchmark::State& s) {
   run<twistmocap::ComplementaryFilter, twistmocap::ComplementaryParams>(s, true);
 }
+void BM_AnyMadgwick9D(benchmark::State& s) { run_any(s, twistmocap::FilterKind::Madgwick, true); }
+void BM_AnyTian9D(benchmark::State& s) { run_any(s, twistmocap::FilterKind::Tian, true); }
 
 BENCHMARK(BM_Madgwick6D);
 BENCHMARK(BM_Madgwick9D);
 BENCHMARK(BM_Complementary6D);
 BENCHMARK(BM_Complementary9D);
+BENCHMARK(BM_AnyMadgwick9D);
+BENCHMARK(BM_AnyTian9D);
 
 }  // namespace
 

@@ -299,6 +299,49 @@ TYPED_TEST(FilterTest, EarthFrameNwuIsEnuRotated) {
   EXPECT_GT(orientation_rmse(est, TestFixture::truth(s), TestFixture::after(s, 2.0)).heading_deg, 80.0);
 }
 
+// The rejection rule is one for both filters: a deviation equal to the threshold is rejected
+// (Madgwick's copy used to accept it, `<=`, while the complementary gain is 0 there). g = 8 and
+// |acc| = 10 make | |acc|/g − 1 | = 0.25 exactly in binary floating point.
+TYPED_TEST(FilterTest, AccDeviationAtTheThresholdIsRejectedJustBelowItIsUsed) {
+  typename TestFixture::Params p;
+  p.gravity_m_s2 = 8.0;
+  p.acc_rejection_threshold = 0.25;
+  p.rest.enabled = false;
+  const Eigen::Quaterniond start = about({1, 0, 0}, 10 * kRadPerDeg);  // truth: identity (sensor = earth)
+  const Eigen::Vector3d field(0.0, 21.0, -43.0);
+  auto step = [&](double acc_z) {
+    auto f = TestFixture::started_at(p, start);
+    const MargSample s{Eigen::Vector3d::Zero(), Eigen::Vector3d(0, 0, acc_z), field};
+    f.update(s, 0.01);  // marks it initialised at `start`
+    return f.update(s, 0.01);
+  };
+  ASSERT_EQ(std::abs(10.0 / p.gravity_m_s2 - 1.0), p.acc_rejection_threshold);
+  const FilterOutput at = step(10.0);
+  EXPECT_TRUE(at.health.acc_rejected);
+  EXPECT_FALSE(at.health.mag_used);
+  EXPECT_LT(orientation_error(at.earth_R_sensor, start).total_rad, 1e-12);  // gyro only, and the gyro reads 0
+  const FilterOutput below = step(9.99);
+  EXPECT_FALSE(below.health.acc_rejected);
+  EXPECT_TRUE(below.health.mag_used);
+  const Eigen::Quaterniond truth = Eigen::Quaterniond::Identity();
+  EXPECT_LT(orientation_error(below.earth_R_sensor, truth).inclination_rad,
+            orientation_error(start, truth).inclination_rad - 1e-6);  // the correction turned it towards acc
+}
+
+TYPED_TEST(FilterTest, OutputCarriesTheBiasTheStateHolds) {
+  SimOptions o;
+  o.rate_scale = 0.0;
+  o.duration_s = 5.0;
+  o.gyr_bias = Eigen::Vector3d(0.01, 0.0, -0.01);
+  const auto s = simulate(o);
+  TypeParam f{typename TestFixture::Params{}};
+  FilterOutput out;
+  for (const auto& x : s) out = f.update(x.reading, 0.01);
+  EXPECT_GT(out.gyr_bias_rad_s.norm(), 0.0);
+  EXPECT_EQ(out.gyr_bias_rad_s, f.state().rest.bias_rad_s);
+  EXPECT_EQ(out.earth_R_sensor.coeffs(), f.state().earth_R_sensor.coeffs());
+}
+
 // ---- non-typed checks of the building blocks ----
 
 TEST(MadgwickJacobian, MatchesNumericalDerivativeAndRotation) {
@@ -327,12 +370,36 @@ TEST(InitialOrientation, FromAccMagRecoversTruth) {
   EXPECT_LT(e.inclination_rad, 1e-9);  // heading is arbitrary from acc alone
 }
 
+TEST(DipReferenceUp, IsTheUpOfThisSampleTurnedByTheGyro) {
+  const Eigen::Quaterniond q = about({0.4, -0.2, 1}, 2.1);
+  const Eigen::Vector3d w(2.0, -1.0, 1.5);  // rad/s: 0.027 rad in 10 ms
+  const double dt = 0.01;
+  const Eigen::Vector3d acc(0.3, 0.1, 9.7);
+  MagRejectionState learning;
+  EXPECT_LT((dip_reference_up(learning, acc, q, w, dt) - acc.normalized()).norm(), 1e-15);
+  MagRejectionState learned;
+  learned.learned = true;
+  const Eigen::Vector3d up = dip_reference_up(learned, acc, q, w, dt);
+  const Eigen::Vector3d exact = integrate_body_rate(q, w, dt).conjugate() * Eigen::Vector3d::UnitZ();
+  const Eigen::Vector3d before = q.conjugate() * Eigen::Vector3d::UnitZ();
+  EXPECT_NEAR(up.norm(), 1.0, 1e-15);
+  EXPECT_LT((up - exact).norm(), 1e-3);   // first order: error O((|ω|Δt)²) ≈ 4e-4
+  EXPECT_GT((before - exact).norm(), 1e-2);  // the previous sample's up is off by |ω × up|Δt
+}
+
 TEST(ComplementaryGain, FallsWithAccDeviationAndRate) {
   ComplementaryParams p;
   const double k0 = complementary_gain(p, p.gravity_m_s2, 0.0, 0.01);
   EXPECT_NEAR(k0, 1.0 - std::exp(-p.gain_rate_per_s * 0.01), 1e-15);
   EXPECT_LT(complementary_gain(p, 1.05 * p.gravity_m_s2, 0.0, 0.01), k0);
   EXPECT_EQ(complementary_gain(p, 1.2 * p.gravity_m_s2, 0.0, 0.01), 0.0);
+  ComplementaryParams q;  // | 10/8 − 1 | = 0.25 = the threshold exactly: weight 0 there, not before
+  q.gravity_m_s2 = 8.0;
+  q.acc_rejection_threshold = 0.25;
+  EXPECT_EQ(complementary_gain(q, 10.0, 0.0, 0.01), 0.0);
+  EXPECT_GT(complementary_gain(q, 9.99, 0.0, 0.01), 0.0);
+  q.reject_acc = false;  // no rejection: acc weight 1 however far |acc| is from g
+  EXPECT_NEAR(complementary_gain(q, 20.0, 0.0, 0.01), k0, 1e-15);
   EXPECT_NEAR(complementary_gain(p, p.gravity_m_s2, p.gyr_reference_rad_s, 0.01), 0.5 * k0, 1e-15);
 }
 

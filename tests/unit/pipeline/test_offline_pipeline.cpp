@@ -250,5 +250,31 @@ TEST(OfflinePipeline, FilterStreamMarksUninitialisedAndRepeatsOnRejectedSamples)
   EXPECT_TRUE(q.earth_R_sensor[2].isApprox(q.earth_R_sensor[1]));
 }
 
+TEST(OfflinePipeline, FilterStreamRunsTheChosenFilterWithItsParams) {
+  // 2 s of a slowly turning sensor, 100 Hz, with a magnetometer.
+  RawStream raw{7, {}, {}};
+  Eigen::Quaterniond q = Eigen::Quaterniond::Identity();
+  const Eigen::Vector3d w(0.3, -0.2, 0.5), field(0.0, 21.0, -43.0);
+  for (int i = 0; i < 200; ++i) {
+    raw.t_ns.push_back(i * 10'000'000LL);
+    raw.samples.push_back({w, q.conjugate() * Eigen::Vector3d(0, 0, 9.81), Eigen::Vector3d(q.conjugate() * field)});
+    q = integrate_body_rate(q, w, 0.01);
+  }
+  for (const auto& [name, kind] : kFilterKindNames) {
+    OfflinePipelineParams p;
+    p.filter.kind = kind;
+    p.filter.madgwick.beta = 0.4;
+    p.filter.tian.gain_rate_per_s = 0.5;
+    const QuaternionStream got = filter_stream(raw, p);
+    AnyFilter direct(p.filter);
+    ASSERT_EQ(got.earth_R_sensor.size(), raw.samples.size());
+    for (std::size_t i = 0; i < raw.samples.size(); ++i) {
+      // the first sample's dt is the median spacing, 10 ms here, like every other one
+      ASSERT_EQ(got.earth_R_sensor[i].coeffs(), direct.update(raw.samples[i], 0.01).earth_R_sensor.coeffs())
+          << name << " sample " << i;
+    }
+  }
+}
+
 }  // namespace
 }  // namespace twistmocap
