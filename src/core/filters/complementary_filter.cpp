@@ -82,4 +82,6 @@ Eigen::Quaterniond ComplementaryCorrection::correct(const ComplementaryParams& p
   return out.normalized();
 }
 
+template class FilterBase<ComplementaryParams, ComplementaryCorrection>;
+
 }  // namespace twistmocap

@@ -50,4 +50,6 @@ Eigen::Quaterniond MadgwickCorrection::correct(const MadgwickParams& p, const Ei
   return out.normalized();
 }
 
+template class FilterBase<MadgwickParams, MadgwickCorrection>;
+
 }  // namespace twistmocap

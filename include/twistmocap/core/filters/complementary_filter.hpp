@@ -30,6 +30,7 @@ struct ComplementaryCorrection {
                                     const CorrectionInput& in);
 };
 
+extern template class FilterBase<ComplementaryParams, ComplementaryCorrection>;
 class ComplementaryFilter : public FilterBase<ComplementaryParams, ComplementaryCorrection> {
  public:
   using FilterBase::FilterBase;

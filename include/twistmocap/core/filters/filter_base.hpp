@@ -5,8 +5,8 @@
 //   acc rejection → magnetic disturbance rejection → the filter's step → health.
 // A new filter writes `struct XParams : CommonFilterParams {…}`, `struct XCorrection { static
 // Eigen::Quaterniond correct(const XParams&, const Eigen::Quaterniond&, const CorrectionInput&); }`
-// and `class XFilter : public FilterBase<XParams, XCorrection>`. No virtual call, no allocation,
-// no clock: time comes in as dt.
+// and `class XFilter : public FilterBase<XParams, XCorrection>` (+ the explicit instantiation, see
+// FilterBase::update). No virtual call, no allocation, no clock: time comes in as dt.
 
 #include <cmath>
 
@@ -97,12 +97,7 @@ class FilterBase {
   explicit FilterBase(const Params& params = {}) : params_(params) {}
 
   /// One update with a sample taken dt_s after the previous one (see update_orientation).
-  FilterOutput update(const MargSample& sample, double dt_s) {
-    return update_orientation(params_, state_, sample, dt_s,
-                              [this](const Eigen::Quaterniond& q, const CorrectionInput& in) {
-                                return Correction::correct(params_, q, in);
-                              });
-  }
+  FilterOutput update(const MargSample& sample, double dt_s);
 
   const Params& params() const { return params_; }
   const FilterState& state() const { return state_; }
@@ -113,5 +108,15 @@ class FilterBase {
   Params params_;
   FilterState state_;
 };
+
+// Out of line so that each filter instantiates it once, in its own .cpp (`template class
+// FilterBase<XParams, XCorrection>;` there, `extern template` in its header), where the
+// correction step inlines into the update path.
+template <class Params, class Correction>
+FilterOutput FilterBase<Params, Correction>::update(const MargSample& sample, double dt_s) {
+  return update_orientation(params_, state_, sample, dt_s, [this](const Eigen::Quaterniond& q, const CorrectionInput& in) {
+    return Correction::correct(params_, q, in);
+  });
+}
 
 }  // namespace twistmocap

@@ -23,6 +23,7 @@ struct MadgwickCorrection {
   static Eigen::Quaterniond correct(const MadgwickParams& p, const Eigen::Quaterniond& q, const CorrectionInput& in);
 };
 
+extern template class FilterBase<MadgwickParams, MadgwickCorrection>;
 class MadgwickFilter : public FilterBase<MadgwickParams, MadgwickCorrection> {
  public:
   using FilterBase::FilterBase;
