@@ -5,112 +5,63 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
-#include <iostream>
+#include <memory>
 #include <optional>
-#include <sstream>
 #include <string>
 #include <vector>
 
+#include <fmt/format.h>
+#include <nlohmann/json.hpp>
+
 #include "commands.hpp"
-#include "twistmocap/core/filters/complementary_filter.hpp"
-#include "twistmocap/core/filters/madgwick_filter.hpp"
+#include "twistmocap/core/filters/any_filter.hpp"
 #include "twistmocap/core/filters/orientation_error.hpp"
 #include "twistmocap/io/broad_hdf5.hpp"
-#include "twistmocap/io/error.hpp"
 
 namespace twistmocap::cli {
 namespace {
 
-// ---- a tiny, targeted JSON reader: enough to pick numbers out of BROAD's result files ----
-
-// Position just after the value that starts at i (object, array, string or scalar).
-std::size_t skip_value(const std::string& s, std::size_t i) {
-  if (i >= s.size()) return s.size();
-  if (s[i] == '{' || s[i] == '[') {
-    int depth = 0;
-    bool in_str = false;
-    for (; i < s.size(); ++i) {
-      const char c = s[i];
-      if (in_str) {
-        if (c == '\\') ++i;
-        else if (c == '"') in_str = false;
-      } else if (c == '"') {
-        in_str = true;
-      } else if (c == '{' || c == '[') {
-        ++depth;
-      } else if (c == '}' || c == ']') {
-        if (--depth == 0) return i + 1;
-      }
-    }
-    return s.size();
-  }
-  if (s[i] == '"') {
-    for (++i; i < s.size(); ++i) {
-      if (s[i] == '\\') ++i;
-      else if (s[i] == '"') return i + 1;
-    }
-    return s.size();
-  }
-  while (i < s.size() && s[i] != ',' && s[i] != '}' && s[i] != ']') ++i;
-  return i;
-}
-
-// The value of member `key` of the object occupying s[begin, end): [value begin, value end), or nullopt.
-std::optional<std::pair<std::size_t, std::size_t>> member(const std::string& s, std::size_t begin, std::size_t end,
-                                                          const std::string& key) {
-  std::size_t i = s.find('{', begin);
-  if (i == std::string::npos || i >= end) return std::nullopt;
-  ++i;
-  while (i < end) {
-    while (i < end && (std::isspace(static_cast<unsigned char>(s[i])) || s[i] == ',')) ++i;
-    if (i >= end || s[i] != '"') return std::nullopt;
-    const std::size_t kend = skip_value(s, i);
-    const std::string k = s.substr(i + 1, kend - i - 2);
-    i = s.find(':', kend);
-    if (i == std::string::npos || i >= end) return std::nullopt;
-    ++i;
-    while (i < end && std::isspace(static_cast<unsigned char>(s[i]))) ++i;
-    const std::size_t vend = skip_value(s, i);
-    if (k == key) return std::pair{i, vend};
-    i = vend;
-  }
-  return std::nullopt;
-}
-
-std::optional<double> number_at(const std::string& s, const std::vector<std::string>& path) {
-  std::size_t b = 0, e = s.size();
-  for (const auto& k : path) {
-    const auto m = member(s, b, e, k);
-    if (!m) return std::nullopt;
-    b = m->first;
-    e = m->second;
-  }
-  try {
-    return std::stod(s.substr(b, e - b));
-  } catch (const std::exception&) {
-    return std::nullopt;
-  }
-}
-
-struct Published {
-  std::string name;    // "Madgwick β=0.12"
-  std::optional<OrientationRmse> rmse;
+struct FilterEvalOptions {
+  std::vector<std::string> files;     ///< BROAD trials, .hdf5
+  std::optional<FilterKind> filter;   ///< which of ours; nullopt: all
+  std::string json_out;               ///< also write the results here (empty: no)
+  std::string results_dir;            ///< published results; empty: beside each trial
+  double beta = -1.0;                 ///< β of our Madgwick; ≤ 0: MadgwickParams' default
+  bool with_6d = false;               ///< also run ours without magnetometer
 };
 
-std::string read_text(const std::filesystem::path& p) {
+// ---- the published results ----
+
+// The file's JSON, or null when it is missing; a file that does not parse is reported and skipped.
+nlohmann::json read_json(const std::filesystem::path& p) {
   std::ifstream in(p);
-  if (!in) return {};
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
+  if (!in) return nullptr;
+  nlohmann::json j = nlohmann::json::parse(in, nullptr, /*allow_exceptions=*/false);
+  if (j.is_discarded()) {
+    fmt::print(stderr, "twistmocap filter-eval: note: {} is not valid JSON: ignored\n", p.string());
+    return nullptr;
+  }
+  return j;
 }
 
-std::optional<OrientationRmse> published_rmse(const std::string& json, const std::string& trial) {
-  OrientationRmse r;
-  const auto t = number_at(json, {"trials", trial, "tagp_parameters", "total_rmse_deg"});
-  const auto h = number_at(json, {"trials", trial, "tagp_parameters", "heading_rmse_deg"});
-  const auto i = number_at(json, {"trials", trial, "tagp_parameters", "inclination_rmse_deg"});
+std::optional<double> number_at(const nlohmann::json& j, const std::vector<std::string>& path) {
+  const nlohmann::json* v = &j;
+  for (const auto& key : path) {
+    if (!v->is_object()) return std::nullopt;
+    const auto it = v->find(key);
+    if (it == v->end()) return std::nullopt;
+    v = &*it;
+  }
+  if (!v->is_number()) return std::nullopt;
+  return v->get<double>();
+}
+
+std::optional<OrientationRmse> published_rmse(const nlohmann::json& j, const std::string& trial) {
+  const auto t = number_at(j, {"trials", trial, "tagp_parameters", "total_rmse_deg"});
+  const auto h = number_at(j, {"trials", trial, "tagp_parameters", "heading_rmse_deg"});
+  const auto i = number_at(j, {"trials", trial, "tagp_parameters", "inclination_rmse_deg"});
   if (!t || !h || !i) return std::nullopt;
+  OrientationRmse r;
   r.total_deg = *t;
   r.heading_deg = *h;
   r.inclination_deg = *i;
@@ -136,10 +87,7 @@ std::vector<Eigen::Quaterniond> run_filter(Filter& f, const io::BroadTrial& t) {
   const double dt = 1.0 / t.sampling_rate_hz;
   std::vector<Eigen::Quaterniond> q(t.size());
   for (std::size_t i = 0; i < t.size(); ++i) {
-    MargSample s;
-    s.gyr_rad_s = t.gyr_rad_s[i];
-    s.acc_m_s2 = t.acc_m_s2[i];
-    s.mag_uT = t.mag_uT[i];
+    const MargSample s{t.gyr_rad_s[i], t.acc_m_s2[i], t.mag_uT[i]};
     q[i] = f.update(s, dt).earth_R_sensor;
   }
   return q;
@@ -151,37 +99,141 @@ struct Row {
   bool ours = true;
 };
 
-void print_table(const std::string& trial, const io::BroadTrial& t, std::size_t evaluated, const std::vector<Row>& rows) {
-  std::printf("trial %s: %zu samples at %.3f Hz, %zu evaluated (movement, optical truth present)\n", trial.c_str(),
-              t.size(), t.sampling_rate_hz, evaluated);
-  std::printf("  %-52s %9s %9s %12s\n", "filter", "total°", "heading°", "inclination°");
-  for (const auto& r : rows) {
-    std::printf("  %-52s %9.3f %9.3f %12.3f\n", r.name.c_str(), r.rmse.total_deg, r.rmse.heading_deg,
-                r.rmse.inclination_deg);
+// What the table calls each of our filters.
+std::string label(const FilterParams& p) {
+  switch (p.kind) {
+    case FilterKind::Madgwick:
+      return fmt::format("Madgwick beta={:.3g} + bias/rejection", p.madgwick.beta);
+    case FilterKind::Tian:
+      break;
   }
+  return "adaptive-gain complementary (Tian)";
 }
 
-std::string json_escape(const std::string& s) {
-  std::string o;
-  for (char c : s) {
-    if (c == '"' || c == '\\') o += '\\';
-    o += c;
+// The published setup: plain Madgwick with the authors' common β, no extras — checks our pipeline.
+std::vector<Eigen::Quaterniond> published_setup_madgwick(const io::BroadTrial& t, double beta) {
+  MadgwickParams plain;
+  plain.beta = beta;
+  plain.rest.enabled = false;
+  plain.mag.enabled = false;
+  plain.reject_acc = false;
+  plain.earth_frame = EarthFrame::Nwu;
+  plain.mag_reference_scale = 0.5;
+  plain.init_from_first_sample = false;
+  MadgwickFilter g(plain);
+  FilterState st;
+  st.earth_R_sensor = broad_initial_quaternion(t.acc_m_s2.front(), t.mag_uT.front());
+  st.initialized = true;
+  g.set_state(st);
+  std::vector<Eigen::Quaterniond> q = run_filter(g, t);
+  const Eigen::Quaterniond enu_R_nwu(Eigen::AngleAxisd(M_PI / 2, Eigen::Vector3d::UnitZ()));
+  for (auto& x : q) x = enu_R_nwu * x;
+  return q;
+}
+
+// Our rows, in kFilterKindNames order: 9D, 6D (with --with-6d), and after Madgwick its published setup.
+std::vector<Row> our_rows(const FilterEvalOptions& o, const io::BroadTrial& t, const nlohmann::json& madgwick_json,
+                          std::size_t& evaluated) {
+  std::vector<Row> rows;
+  auto add = [&](const std::string& name, const std::vector<Eigen::Quaterniond>& q) {
+    const OrientationRmse r = orientation_rmse(q, t.opt_quat, t.movement);
+    evaluated = r.samples;
+    rows.push_back({name, r, true});
+  };
+  for (const auto& [name, kind] : kFilterKindNames) {
+    if (o.filter && *o.filter != kind) continue;
+    FilterParams p;
+    p.kind = kind;
+    if (o.beta > 0.0) p.madgwick.beta = o.beta;
+    AnyFilter f9(p);
+    add(fmt::format("ours: {}, 9D", label(p)), run_filter(f9, t));
+    if (o.with_6d) {
+      p.tian.use_magnetometer = p.madgwick.use_magnetometer = false;
+      AnyFilter f6(p);
+      add(fmt::format("ours: {}, 6D", label(p)), run_filter(f6, t));
+    }
+    if (kind == FilterKind::Madgwick) {
+      const double beta = number_at(madgwick_json, {"tagp_parameters", "beta"}).value_or(0.12);
+      add(fmt::format("ours: Madgwick beta={:.3g} plain (published setup)", beta), published_setup_madgwick(t, beta));
+    }
   }
-  return o;
+  return rows;
+}
+
+std::vector<Row> published_rows(const nlohmann::json& madgwick_json, const nlohmann::json& mahony_json,
+                                const std::string& trial) {
+  std::vector<Row> rows;
+  const double nan = std::nan("");
+  if (const auto r = published_rmse(madgwick_json, trial)) {
+    const double b = number_at(madgwick_json, {"tagp_parameters", "beta"}).value_or(nan);
+    rows.push_back({fmt::format("published: Madgwick beta={:.3g} (BROAD, TAGP)", b), *r, false});
+  }
+  if (const auto r = published_rmse(mahony_json, trial)) {
+    const double kp = number_at(mahony_json, {"tagp_parameters", "Kp"}).value_or(nan);
+    const double ki = number_at(mahony_json, {"tagp_parameters", "Ki"}).value_or(nan);
+    rows.push_back({fmt::format("published: Mahony Kp={:.3g} Ki={:.3g} (BROAD, TAGP)", kp, ki), *r, false});
+  }
+  return rows;
+}
+
+void print_table(const std::string& trial, const io::BroadTrial& t, std::size_t evaluated, const std::vector<Row>& rows) {
+  fmt::print("trial {}: {} samples at {:.3f} Hz, {} evaluated (movement, optical truth present)\n", trial, t.size(),
+             t.sampling_rate_hz, evaluated);
+  fmt::print("  {:<52} {:>9} {:>9} {:>12}\n", "filter", "total°", "heading°", "inclination°");
+  for (const auto& r : rows)
+    fmt::print("  {:<52} {:>9.3f} {:>9.3f} {:>12.3f}\n", r.name, r.rmse.total_deg, r.rmse.heading_deg,
+               r.rmse.inclination_deg);
+}
+
+nlohmann::ordered_json trial_json(const std::string& trial, const io::BroadTrial& t, std::size_t evaluated,
+                                  const std::vector<Row>& rows) {
+  nlohmann::ordered_json results = nlohmann::ordered_json::array();
+  for (const auto& r : rows) {
+    results.push_back({{"filter", r.name},
+                       {"ours", r.ours},
+                       {"total_rmse_deg", r.rmse.total_deg},
+                       {"heading_rmse_deg", r.rmse.heading_deg},
+                       {"inclination_rmse_deg", r.rmse.inclination_deg}});
+  }
+  return {{"trial", trial}, {"samples", t.size()}, {"evaluated", evaluated}, {"results", std::move(results)}};
+}
+
+int run_filter_eval(const FilterEvalOptions& o) {
+  nlohmann::ordered_json out = {{"trials", nlohmann::ordered_json::array()}};
+  for (const auto& file : o.files) {
+    const io::BroadTrial t = io::read_broad_trial(file);
+    const std::filesystem::path fp(file);
+    const std::string trial = fp.stem().string();
+    const std::filesystem::path dir = o.results_dir.empty() ? fp.parent_path() : std::filesystem::path(o.results_dir);
+    const nlohmann::json mj = read_json(dir / "results_madgwick_average_rmse.json");
+    const nlohmann::json hj = read_json(dir / "results_mahony_average_rmse.json");
+
+    std::size_t evaluated = 0;
+    std::vector<Row> rows = our_rows(o, t, mj, evaluated);
+    const std::vector<Row> published = published_rows(mj, hj, trial);
+    rows.insert(rows.end(), published.begin(), published.end());
+    if (mj.is_null() && hj.is_null()) {
+      fmt::print(stderr, "twistmocap filter-eval: note: no published results found in {}\n", dir.string());
+    } else if (published.empty()) {
+      fmt::print(stderr, "twistmocap filter-eval: note: the published results have no trial named {}\n", trial);
+    }
+    print_table(trial, t, evaluated, rows);
+    out["trials"].push_back(trial_json(trial, t, evaluated, rows));
+  }
+  if (!o.json_out.empty()) {
+    std::ofstream f(o.json_out);
+    if (!f || !(f << out.dump(2) << '\n')) {
+      fmt::print(stderr, "twistmocap filter-eval: cannot write {}\n", o.json_out);
+      return 1;
+    }
+  }
+  return 0;
 }
 
 }  // namespace
 
 void register_filter_eval(CLI::App& app, int& exit_code) {
-  struct Options {
-    std::vector<std::string> files;
-    std::string filter = "both";
-    std::string json_out;
-    std::string results_dir;
-    double beta = -1.0;
-    bool with_6d = false;
-  };
-  auto opt = std::make_shared<Options>();
+  auto opt = std::make_shared<FilterEvalOptions>();
   auto* sub = app.add_subcommand(
       "filter-eval",
       "Evaluate the orientation filters on BROAD trials (HDF5): total/heading/inclination RMSE in degrees over the\n"
@@ -190,123 +242,26 @@ void register_filter_eval(CLI::App& app, int& exit_code) {
   sub->add_option("--broad", opt->files, "BROAD trial file(s), .hdf5 (repeat the option for several)")
       ->required()
       ->check(CLI::ExistingFile);
-  sub->add_option("--filter", opt->filter, "which of our filters: tian | madgwick | both")
-      ->check(CLI::IsMember({"tian", "madgwick", "both"}))
-      ->capture_default_str();
+  // One of ours by name, or all of them ("both" from when there were two).
+  std::vector<std::string> choices;
+  std::string names;
+  for (const auto& [name, kind] : kFilterKindNames) {
+    choices.emplace_back(name);
+    names += std::string(name) + " | ";
+  }
+  choices.insert(choices.end(), {"all", "both"});
+  sub->add_option_function<std::string>(
+         "--filter", [opt](const std::string& s) { opt->filter = parse_filter_kind(s); },
+         "which of our filters: " + names + "all (both: the same)")
+      ->check(CLI::IsMember(choices))
+      ->default_str("both");
   sub->add_option("--json", opt->json_out, "also write the results as JSON to this file");
   sub->add_option("--results-dir", opt->results_dir,
                   "directory of the published results_*_average_rmse.json (default: beside each trial file)");
   sub->add_option("--beta", opt->beta, "β of our Madgwick filter (default: MadgwickParams default, 0.1)");
   sub->add_flag("--with-6d", opt->with_6d,
                 "also run our filters without magnetometer (6D; their heading is free, so only inclination compares)");
-  sub->callback([opt, &exit_code] {
-    std::ostringstream js;
-    js << "{\n  \"trials\": [";
-    bool first_trial = true;
-    for (const auto& file : opt->files) {
-      const io::BroadTrial t = io::read_broad_trial(file);
-      const std::filesystem::path fp(file);
-      const std::string trial = fp.stem().string();
-      const std::filesystem::path dir = opt->results_dir.empty() ? fp.parent_path() : std::filesystem::path(opt->results_dir);
-      const std::string mj = read_text(dir / "results_madgwick_average_rmse.json");
-      const std::string hj = read_text(dir / "results_mahony_average_rmse.json");
-
-      std::vector<Row> rows;
-      std::size_t evaluated = 0;
-      auto add = [&](const std::string& name, const std::vector<Eigen::Quaterniond>& q) {
-        const OrientationRmse r = orientation_rmse(q, t.opt_quat, t.movement);
-        evaluated = r.samples;
-        rows.push_back({name, r, true});
-      };
-      const bool tian = opt->filter != "madgwick";
-      const bool madg = opt->filter != "tian";
-      if (tian) {
-        ComplementaryFilter f{ComplementaryParams{}};
-        add("ours: adaptive-gain complementary (Tian), 9D", run_filter(f, t));
-      }
-      if (tian && opt->with_6d) {
-        ComplementaryParams p;
-        p.use_magnetometer = false;
-        ComplementaryFilter f(p);
-        add("ours: adaptive-gain complementary (Tian), 6D", run_filter(f, t));
-      }
-      if (madg) {
-        MadgwickParams p;
-        if (opt->beta > 0.0) p.beta = opt->beta;
-        MadgwickFilter f(p);
-        char name[96];
-        std::snprintf(name, sizeof name, "ours: Madgwick beta=%.3g + bias/rejection, 9D", p.beta);
-        add(name, run_filter(f, t));
-        if (opt->with_6d) {
-          p.use_magnetometer = false;
-          MadgwickFilter f6(p);
-          std::snprintf(name, sizeof name, "ours: Madgwick beta=%.3g + bias/rejection, 6D", p.beta);
-          add(name, run_filter(f6, t));
-        }
-        // The published setup: plain Madgwick with the authors' common β, no extras — checks our pipeline.
-        const double beta_pub = number_at(mj, {"tagp_parameters", "beta"}).value_or(0.12);
-        MadgwickParams plain;
-        plain.beta = beta_pub;
-        plain.rest.enabled = false;
-        plain.mag.enabled = false;
-        plain.reject_acc = false;
-        plain.earth_frame = EarthFrame::Nwu;
-        plain.mag_reference_scale = 0.5;
-        plain.init_from_first_sample = false;
-        MadgwickFilter g(plain);
-        MadgwickState st;
-        st.earth_R_sensor = broad_initial_quaternion(t.acc_m_s2.front(), t.mag_uT.front());
-        st.initialized = true;
-        g.set_state(st);
-        std::vector<Eigen::Quaterniond> q = run_filter(g, t);
-        const Eigen::Quaterniond enu_R_nwu(Eigen::AngleAxisd(M_PI / 2, Eigen::Vector3d::UnitZ()));
-        for (auto& x : q) x = enu_R_nwu * x;
-        std::snprintf(name, sizeof name, "ours: Madgwick beta=%.3g plain (published setup)", beta_pub);
-        add(name, q);
-      }
-      if (const auto r = published_rmse(mj, trial)) {
-        const double b = number_at(mj, {"tagp_parameters", "beta"}).value_or(std::nan(""));
-        char name[96];
-        std::snprintf(name, sizeof name, "published: Madgwick beta=%.3g (BROAD, TAGP)", b);
-        rows.push_back({name, *r, false});
-      }
-      if (const auto r = published_rmse(hj, trial)) {
-        const double kp = number_at(hj, {"tagp_parameters", "Kp"}).value_or(std::nan(""));
-        const double ki = number_at(hj, {"tagp_parameters", "Ki"}).value_or(std::nan(""));
-        char name[96];
-        std::snprintf(name, sizeof name, "published: Mahony Kp=%.3g Ki=%.3g (BROAD, TAGP)", kp, ki);
-        rows.push_back({name, *r, false});
-      }
-      if (mj.empty() && hj.empty()) {
-        std::cerr << "twistmocap filter-eval: note: no published results found in " << dir.string() << "\n";
-      } else if (!published_rmse(mj, trial) && !published_rmse(hj, trial)) {
-        std::cerr << "twistmocap filter-eval: note: the published results have no trial named " << trial << "\n";
-      }
-      print_table(trial, t, evaluated, rows);
-      js << (first_trial ? "\n" : ",\n") << "    {\"trial\": \"" << json_escape(trial) << "\", \"samples\": " << t.size()
-         << ", \"evaluated\": " << evaluated << ", \"results\": [";
-      first_trial = false;
-      for (std::size_t i = 0; i < rows.size(); ++i) {
-        char buf[256];
-        std::snprintf(buf, sizeof buf,
-                      "\"total_rmse_deg\": %.6f, \"heading_rmse_deg\": %.6f, \"inclination_rmse_deg\": %.6f",
-                      rows[i].rmse.total_deg, rows[i].rmse.heading_deg, rows[i].rmse.inclination_deg);
-        js << (i ? ",\n" : "\n") << "      {\"filter\": \"" << json_escape(rows[i].name) << "\", \"ours\": "
-           << (rows[i].ours ? "true" : "false") << ", " << buf << "}";
-      }
-      js << "\n    ]}";
-    }
-    js << "\n  ]\n}\n";
-    if (!opt->json_out.empty()) {
-      std::ofstream out(opt->json_out);
-      if (!out || !(out << js.str())) {
-        std::cerr << "twistmocap filter-eval: cannot write " << opt->json_out << "\n";
-        exit_code = 1;
-        return;
-      }
-    }
-    exit_code = 0;
-  });
+  sub->callback([opt, &exit_code] { exit_code = run_filter_eval(*opt); });
 }
 
 }  // namespace twistmocap::cli
