@@ -4,11 +4,9 @@
 #include <cmath>
 #include <stdexcept>
 #include <string>
-#include <variant>
 
 #include "twistmocap/bus/eigen.hpp"
-#include "twistmocap/core/filters/complementary_filter.hpp"
-#include "twistmocap/core/filters/madgwick_filter.hpp"
+#include "twistmocap/core/filters/any_filter.hpp"
 #include "twistmocap/core/sim/imu_synthesis.hpp"
 
 namespace twistmocap::nodes {
@@ -25,26 +23,12 @@ namespace {
 /// One sensor's onboard filter: raw sample in, the ImuSample's orientation and flags out.
 class OnboardFilter {
  public:
-  explicit OnboardFilter(const OnboardFilterParams& p) : params_(p) {
-    if (p.kind == FilterKind::Madgwick) {
-      MadgwickParams mp;
-      mp.use_magnetometer = p.use_magnetometer;
-      filter_.emplace<MadgwickFilter>(mp);
-    } else {
-      ComplementaryParams cp;
-      cp.use_magnetometer = p.use_magnetometer;
-      filter_.emplace<ComplementaryFilter>(cp);
-    }
-  }
+  explicit OnboardFilter(const OnboardFilterParams& p) : params_(p), filter_(filter_params(p)) {}
   void update(MargSample m, double dt_s, bus::ImuSample& out) {
     if (!params_.use_magnetometer) m.mag_uT.reset();
-    std::visit(
-        [&](auto& f) {
-          const auto r = f.update(m, dt_s);
-          out.earth_R_sensor = bus::to_wire(r.earth_R_sensor);
-          out.filter_flags = filter_flags(r.health);
-        },
-        filter_);
+    const FilterOutput r = filter_.update(m, dt_s);
+    out.earth_R_sensor = bus::to_wire(r.earth_R_sensor);
+    out.filter_flags = filter_flags(r.health);
     out.has_gyro = out.has_acc = params_.publish_raw;
     out.has_mag = params_.publish_raw && m.mag_uT.has_value();
     if (params_.publish_raw) {
@@ -55,8 +39,14 @@ class OnboardFilter {
   }
 
  private:
+  static FilterParams filter_params(const OnboardFilterParams& p) {
+    FilterParams f;
+    f.kind = p.kind;
+    f.tian.use_magnetometer = f.madgwick.use_magnetometer = p.use_magnetometer;
+    return f;
+  }
   OnboardFilterParams params_;
-  std::variant<MadgwickFilter, ComplementaryFilter> filter_;
+  AnyFilter filter_;
 };
 
 std::vector<OnboardFilter> make_filters(std::size_t n, const OnboardFilterParams& p) {
