@@ -4,7 +4,7 @@ target_link_libraries(twistmocap PRIVATE twistmocap_core twistmocap_io CLI11::CL
 target_sources(twistmocap PRIVATE cmd_filter_eval.cpp)
 target_link_libraries(twistmocap PRIVATE twistmocap_hdf5)
 target_sources(twistmocap PRIVATE cmd_simulate.cpp cmd_process.cpp cmd_evaluate.cpp)
-target_sources(twistmocap PRIVATE bus_cli_options.cpp cmd_imu.cpp cmd_fusion.cpp cmd_echo.cpp)
+target_sources(twistmocap PRIVATE bus_cli_options.cpp signals.cpp subject_options.cpp cmd_imu.cpp cmd_fusion.cpp cmd_echo.cpp)
 target_link_libraries(twistmocap PRIVATE twistmocap_nodes twistmocap_dds)
 target_sources(twistmocap PRIVATE child_process.cpp cmd_demo.cpp cmd_bench.cpp cmd_command.cpp)
 # JSON in and out, and formatted text (GCC 12 has no <format>).

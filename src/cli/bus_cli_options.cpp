@@ -1,30 +1,30 @@
 #include "bus_cli_options.hpp"
 
-#include <pthread.h>
-#include <signal.h>
-
-#include <ctime>
 #include <iostream>
-#include <mutex>
 #include <stdexcept>
 
+#include "cli_enums.hpp"
 #include "twistmocap/bus/error.hpp"
 #include "twistmocap/io/error.hpp"
 
 namespace twistmocap::cli {
 
+CLI::Option* add_vendor_option(CLI::App& sub, const std::string& flag, std::optional<bus::Vendor>& vendor,
+                               const std::string& help) {
+  return enum_names(sub.add_option(flag, vendor, help), kVendorNames);
+}
+
 void add_bus_options(CLI::App& sub, BusCliOptions& o) {
   const std::string g = "DDS";
-  sub.add_option("--dds", o.dds, "DDS vendor: fastdds | cyclone (default: $TWISTMOCAP_DDS, else fastdds)")
-      ->group(g);
+  add_vendor_option(sub, "--dds", o.vendor, "DDS vendor (default: $TWISTMOCAP_DDS, else fastdds)")->group(g);
   sub.add_option("--domain", o.domain, "DDS domain id (0..232); processes must use the same one")
       ->check(CLI::Range(0, 232))
       ->capture_default_str()
       ->group(g);
-  sub.add_option("--discovery", o.discovery,
-                 "localhost: loopback only, nothing leaves the host | subnet: multicast on --interface | "
-                 "peers: unicast to each --peer")
-      ->capture_default_str()
+  enum_names(sub.add_option("--discovery", o.discovery,
+                            "localhost: loopback only, nothing leaves the host | subnet: multicast on --interface | "
+                            "peers: unicast to each --peer"),
+             kDiscoveryNames, bus::name(o.discovery))
       ->group(g);
   sub.add_option("--interface", o.interface_address, "IPv4 address of the network interface to use (subnet, peers)")
       ->group(g);
@@ -33,14 +33,14 @@ void add_bus_options(CLI::App& sub, BusCliOptions& o) {
 
 bus::BusOptions to_bus_options(const BusCliOptions& o, const std::string& participant_name) try {
   bus::BusOptions b;
-  b.vendor = o.dds.empty() ? bus::default_vendor() : bus::parse_vendor(o.dds);
+  b.vendor = o.vendor ? *o.vendor : bus::default_vendor();
   b.domain_id = o.domain;
-  b.discovery = bus::parse_discovery(o.discovery);
+  b.discovery = o.discovery;
   b.interface_address = o.interface_address;
   b.peers = o.peers;
   b.name = participant_name;
   // --peer without --discovery: the user clearly meant peers.
-  if (!o.peers.empty() && o.discovery == "localhost") b.discovery = bus::Discovery::Peers;
+  if (!o.peers.empty() && o.discovery == bus::Discovery::Localhost) b.discovery = bus::Discovery::Peers;
   bus::validate(b);
   return b;
 } catch (const bus::BusError& e) {
@@ -53,40 +53,6 @@ std::string describe(const bus::BusOptions& o) {
   if (!o.interface_address.empty()) s += " on " + o.interface_address;
   for (const auto& p : o.peers) s += ", peer " + p;
   return s;
-}
-
-StopOnSignal::StopOnSignal(std::function<void()> on_signal) : on_signal_(std::move(on_signal)) {
-  sigset_t set;
-  sigemptyset(&set);
-  sigaddset(&set, SIGINT);
-  sigaddset(&set, SIGTERM);
-  pthread_sigmask(SIG_BLOCK, &set, nullptr);
-  thread_ = std::thread([this, set] {
-    const timespec tick{0, 100'000'000};
-    while (!quit_) {
-      if (sigtimedwait(&set, nullptr, &tick) > 0) {
-        received_ = true;
-        std::lock_guard lock(mutex_);
-        if (on_signal_) on_signal_();
-      }
-    }
-  });
-}
-
-void StopOnSignal::set(std::function<void()> on_signal) {
-  std::lock_guard lock(mutex_);
-  on_signal_ = std::move(on_signal);
-  if (received_ && on_signal_) on_signal_();
-}
-
-StopOnSignal::~StopOnSignal() {
-  quit_ = true;
-  thread_.join();
-  sigset_t set;
-  sigemptyset(&set);
-  sigaddset(&set, SIGINT);
-  sigaddset(&set, SIGTERM);
-  pthread_sigmask(SIG_UNBLOCK, &set, nullptr);
 }
 
 int guarded(const std::string& command, const std::function<int()>& body) {
@@ -105,25 +71,6 @@ int guarded(const std::string& command, const std::function<int()>& body) {
     std::cerr << "twistmocap " << command << ": " << e.what() << "\n";
     return 1;
   }
-}
-
-}  // namespace twistmocap::cli
-
-#include "twistmocap/core/kinematics/anthropometry.hpp"
-#include "twistmocap/io/body_model_yaml.hpp"
-#include "twistmocap/io/sensor_map_yaml.hpp"
-#include "twistmocap/nodes/imu_node.hpp"
-
-namespace twistmocap::cli {
-
-BodyModel load_body(const std::string& body_file, double height_m) {
-  if (!body_file.empty()) return io::load_body_model(body_file);
-  return make_body_model(height_m);
-}
-
-SensorMap load_sensors(const std::string& sensors_file) {
-  if (!sensors_file.empty()) return io::load_sensor_map(sensors_file);
-  return nodes::default_sensor_map();
 }
 
 std::vector<std::uint32_t> parse_id_list(const std::vector<std::string>& items) {

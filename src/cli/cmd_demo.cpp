@@ -7,28 +7,29 @@
 // of every joint angle against the simulated truth (the paper's Table I form) and a latency
 // summary (IMU sample written → skeleton received).
 
-#include <signal.h>
 #include <unistd.h>
 
 #include <algorithm>
-#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <map>
-#include <mutex>
+#include <optional>
 #include <string>
-#include <thread>
 #include <vector>
 
+#include <fmt/format.h>
+
+#include "bus_cli_options.hpp"
 #include "child_process.hpp"
+#include "cli_enums.hpp"
 #include "commands.hpp"
+#include "signals.hpp"
 #include "twistmocap/bus/participant.hpp"
-#include "twistmocap/core/metrics/accuracy.hpp"
 #include "twistmocap/core/angles/inter_segment_angles.hpp"
 #include "twistmocap/core/angles/joint_angles.hpp"
-#include "twistmocap/core/sim/noise_model.hpp"
+#include "twistmocap/core/metrics/accuracy.hpp"
 #include "twistmocap/core/sim/protocols.hpp"
 #include "twistmocap/nodes/clock.hpp"
 #include "twistmocap/nodes/stream_stats.hpp"
@@ -37,8 +38,19 @@ namespace twistmocap::cli {
 namespace {
 
 using namespace std::chrono_literals;
-std::atomic<bool> g_demo_stop{false};
-void on_demo_signal(int) { g_demo_stop = true; }
+constexpr std::int64_t kFramePeriodNs = 25'000'000;  // 40 Hz
+
+struct DemoOptions {
+  std::string motion = "full_body";
+  std::optional<bus::Vendor> vendor, fusion_vendor, echo_vendor;
+  nodes::ImuSource source = nodes::ImuSource::Raw;
+  std::string noise = "mpu9250_cal";
+  Placement placement = Placement::Random;
+  std::uint64_t seed = 1;
+  std::optional<int> domain;
+  bool quiet = false;
+  double min_range_deg = 10.0;
+};
 
 struct Recorded {
   std::int64_t stamp_ns;
@@ -46,194 +58,201 @@ struct Recorded {
   bus::Skeleton skeleton;
 };
 
-struct Row {
-  std::string name;
-  AngleAccuracy acc;
+/// What the recorder received; written under the Wakeup's lock, read after the reader is gone.
+struct Recording {
+  std::vector<Recorded> frames;
+  nodes::StreamStats stats;
+  std::int64_t last_stamp_ns = 0;
 };
+
+/// Truth and estimate of every angle over the recorded frames after the calibration poses;
+/// prints the table and returns how many angles it showed.
+std::size_t print_accuracy(const MotionSource& motion, const Recording& rec, std::int64_t epoch_ns,
+                           double min_range_deg, const std::string& log_dir) {
+  const double duration_s = motion.duration_s();
+  double settle_s = 0.0;
+  for (const auto& ph : motion.phases())
+    if (ph.label == "n_pose" || ph.label == "t_pose") settle_s = std::max(settle_s, ph.end_s);
+  settle_s += 1.0;  // calibration happens on the still poses; evaluate the movements after them
+  std::map<std::string, std::pair<std::vector<double>, std::vector<double>>> curves;  // name → (truth, est)
+  std::vector<std::string> order;
+  auto curve = [&](const std::string& key) -> auto& {
+    auto [it, fresh] = curves.try_emplace(key);
+    if (fresh) order.push_back(key);
+    return it->second;
+  };
+  std::size_t used = 0;
+  for (const auto& r : rec.frames) {
+    const double t = static_cast<double>(r.stamp_ns - epoch_ns) * 1e-9;
+    if (t < settle_s || t > duration_s || !r.calibrated) continue;
+    ++used;
+    const BodyState truth = motion.state(t);
+    const IsbAngles isb = isb_angles(truth.parent_R_child);
+    const InterSegmentAngles inter = inter_segment_angles(truth.parent_R_child);
+    for (std::size_t j = 0; j < kJointCount; ++j) {
+      const auto jid = static_cast<JointId>(j);
+      const auto& js = r.skeleton.joints[j];
+      const IsbJointView v = isb_joint(isb, jid);
+      const double est[3] = {js.isb_first_deg, js.isb_second_deg, js.isb_third_deg};
+      for (int c = 0; c < 3; ++c) {
+        auto& [tr, es] = curve(std::string(name(jid)) + " " + std::string(v.names[c]));
+        tr.push_back(v.deg[c]);
+        es.push_back(js.isb_valid && !v.gimbal_lock && !js.isb_gimbal_lock ? est[c] : NAN);
+      }
+      if (const double* ia = inter_segment_angle(inter, jid)) {
+        auto& [tr, es] = curve(std::string(name(jid)) + " inter-segment");
+        tr.push_back(*ia);
+        es.push_back(js.inter_segment_valid ? js.inter_segment_deg : NAN);
+      }
+    }
+  }
+  fmt::print("\n== Accuracy against the simulated truth ({} frames after the calibration poses; angles "
+             "that moved ≥ {:.0f}°) ==\n",
+             used, min_range_deg);
+  fmt::print("  {:<34} {:>7} {:>9} {:>9} {:>8} {:>7}\n", "angle", "range°", "MAD°", "RMSE°", "r", "n");
+  std::size_t shown = 0;
+  for (const auto& key : order) {
+    const auto& [tr, es] = curves[key];
+    const AngleAccuracy a = compare_angles(tr, es);
+    if (a.truth_range_deg < min_range_deg) continue;
+    ++shown;
+    fmt::print("  {:<34} {:7.1f} {:9.2f} {:9.2f} {:8.4f} {:7}\n", key, a.truth_range_deg, a.mean_abs_diff_deg,
+               a.rmse_deg, a.correlation, a.samples);
+  }
+  if (shown == 0) fmt::print("  (no calibrated frames were received — see {}/*.log)\n", log_dir);
+  fmt::print("  (paper Table I, real subjects vs optical mocap: elbow 1.5–2.6°, knee 3.1–4.2° mean difference, "
+             "r 0.90–0.96)\n");
+  return shown;
+}
+
+void print_latency(const nodes::StreamStats& stats, const std::string& log_dir) {
+  const auto& lat = stats.latency();
+  fmt::print("\n== Latency: IMU sample written → skeleton received (this host, separate processes) ==\n");
+  fmt::print("  frames {}, lost {}, rate {:.2f} Hz, p50 {:.0f} µs, p99 {:.0f} µs, max {:.0f} µs\n", stats.frames(),
+             stats.missing(), stats.rate_hz(), static_cast<double>(lat.percentile(0.5)) / 1e3,
+             static_cast<double>(lat.percentile(0.99)) / 1e3, static_cast<double>(lat.max()) / 1e3);
+  fmt::print("  logs: {}\n", log_dir);
+}
+
+int run_demo(const DemoOptions& o) {
+  // Signals and child exits wake the waits below; installed before any thread exists.
+  Wakeup wake;
+  StopOnSignal signals([&wake] { wake.request_stop(); }, [&wake] { wake.notify(); });
+  const bus::Vendor vendor = o.vendor.value_or(bus::default_vendor());
+  const bus::Vendor v_fusion = o.fusion_vendor.value_or(vendor);
+  const bus::Vendor v_echo = o.echo_vendor.value_or(vendor);
+  const auto motion = make_builtin_motion(o.motion);  // --motion is checked at parsing
+  const double duration_s = motion->duration_s();
+  const int domain = o.domain.value_or(200 + static_cast<int>(::getpid() % 30));
+  const std::string d = std::to_string(domain);
+  const std::string exe = self_executable();
+  const std::string vi(bus::name(vendor)), vf(bus::name(v_fusion)), ve(bus::name(v_echo));
+  const std::string source(name_in(kImuSourceNames, o.source)), placement(name_in(kPlacementNames, o.placement));
+
+  fmt::print("twistmocap demo: motion '{}' ({:.0f} s, starts with the still N-pose and T-pose), {} sensors, "
+             "{} input{}\n  processes: imu ({}) → fusion ({}) → echo ({}), DDS domain {}, loopback only\n\n",
+             o.motion, duration_s, placement, source, o.source == nodes::ImuSource::Raw ? ", noise " + o.noise : "",
+             vi, vf, ve, domain);
+  std::fflush(stdout);
+
+  // The recorder: this process's own participant, reliable reader of the skeleton stream.
+  bus::BusOptions bo;
+  bo.vendor = v_echo;
+  bo.domain_id = domain;
+  bo.name = "twistmocap-demo-recorder";
+  auto participant = bus::make_participant(bo);
+  Recording rec;
+  bus::ReaderOptions<bus::Skeleton> ro;
+  ro.qos = bus::QosProfile::SkeletonReliable;
+  ro.on_sample = [&](const bus::Skeleton& k) {
+    const std::int64_t now = nodes::realtime_ns();
+    wake.update([&] {
+      rec.frames.push_back({k.frame_stamp_ns, k.calibrated, k});
+      rec.stats.add(k.frame_sequence, now, now - k.first_sample_publish_stamp_ns);
+      rec.last_stamp_ns = std::max(rec.last_stamp_ns, k.frame_stamp_ns);
+    });
+  };
+  auto reader = participant->make_reader<bus::Skeleton>(ro);
+
+  const std::string log_dir = "/tmp/twistmocap-demo-" + std::to_string(::getpid());
+  std::filesystem::create_directories(log_dir);
+  ChildProcess fusion({exe, "fusion", "--dds", vf, "--domain", d},
+                      {ChildProcess::Output::File, log_dir + "/fusion.log", {}});
+  // Motion time 0 two seconds from now, on a frame tick: every process has discovered the
+  // others by then, and the recorder knows which motion time each frame stamp is.
+  const std::int64_t epoch = (nodes::realtime_ns() / kFramePeriodNs + 80) * kFramePeriodNs;
+  ChildProcess echo;
+  if (!o.quiet) {
+    echo = ChildProcess({exe, "echo", "--dds", ve, "--domain", d, "--duration",
+                         std::to_string(static_cast<int>(duration_s + 6))},
+                        {ChildProcess::Output::Inherit, {}, {}});
+  }
+  ChildProcess imu({exe, "imu", "--dds", vi, "--domain", d, "--motion", o.motion, "--source", source, "--noise",
+                    o.noise, "--placement", placement, "--seed", std::to_string(o.seed), "--epoch-ns",
+                    std::to_string(epoch), "--quiet"},
+                   {ChildProcess::Output::File, log_dir + "/imu.log", {}});
+
+  // Until the IMU process has played the motion (or the fusion process died, or a signal).
+  std::optional<int> imu_rc, fusion_rc;
+  wake.wait_until(std::chrono::steady_clock::now() + std::chrono::duration<double>(duration_s + 30.0), [&] {
+    imu_rc = imu.poll();
+    fusion_rc = fusion.poll();
+    return imu_rc || fusion_rc;
+  });
+  if (fusion_rc && !imu_rc)
+    fmt::print(stderr, "twistmocap demo: the fusion process ended early (exit {}); see {}/fusion.log\n", *fusion_rc,
+               log_dir);
+  // The skeletons of the last samples are still on their way: wait for the frame one tick before
+  // the motion's end (the last whole frame), not for a guessed time.
+  if (imu_rc == 0) {
+    const auto ticks = static_cast<std::int64_t>(std::floor(duration_s * 1e9 / static_cast<double>(kFramePeriodNs)));
+    const std::int64_t last_frame = epoch + (ticks - 1) * kFramePeriodNs;
+    wake.wait_for(2s, [&] { return rec.last_stamp_ns >= last_frame; });
+  }
+  imu.stop();
+  echo.stop();
+  fusion.stop();
+  reader.reset();
+  participant.reset();
+  if (imu_rc && *imu_rc != 0) {
+    fmt::print(stderr, "twistmocap demo: the IMU process failed (exit {}); see {}/imu.log\n", *imu_rc, log_dir);
+    return 1;
+  }
+  const std::size_t shown = print_accuracy(*motion, rec, epoch, o.min_range_deg, log_dir);
+  print_latency(rec.stats, log_dir);
+  return (shown > 0 && !wake.stop_requested()) ? 0 : 1;
+}
 
 }  // namespace
 
 void register_demo(CLI::App& app, int& exit_code) {
-  struct Opts {
-    std::string motion = "full_body";
-    std::string dds;
-    std::string fusion_dds, echo_dds;
-    std::string source = "raw";
-    std::string noise = "mpu9250_cal";
-    std::string placement = "random";
-    std::uint64_t seed = 1;
-    int domain = -1;
-    bool quiet = false;
-    double min_range_deg = 10.0;
-  };
-  auto o = std::make_shared<Opts>();
+  auto o = std::make_shared<DemoOptions>();
   auto* sub = app.add_subcommand(
       "demo",
       "Run the whole pipeline on this machine, on loopback, in an isolated DDS domain: a simulated\n"
       "subject's IMU node, the fusion participant and the live view as separate processes, one of\n"
       "the paper's protocols including the calibration pose; ends with the accuracy table against\n"
       "the simulated truth and a latency summary. Nothing to configure.");
-  sub->add_option("--motion", o->motion, "Built-in motion: " + [] {
-    std::string s;
-    for (auto n : builtin_motion_names()) s += (s.empty() ? "" : ", ") + std::string(n);
-    return s;
-  }())->capture_default_str();
-  sub->add_option("--dds", o->dds, "DDS vendor of all processes: fastdds | cyclone (default: $TWISTMOCAP_DDS, else fastdds)");
-  sub->add_option("--fusion-dds", o->fusion_dds, "Vendor of the fusion process only (cross-vendor demo)");
-  sub->add_option("--echo-dds", o->echo_dds, "Vendor of the live view only");
-  sub->add_option("--source", o->source, "IMU node input: raw (simulated gyro/acc/mag through the onboard filter) | quaternion (true orientations)")
-      ->check(CLI::IsMember({"raw", "quaternion"}))
+  sub->add_option("--motion", o->motion, "Built-in motion")
+      ->check(CLI::IsMember(builtin_motion_names()))
       ->capture_default_str();
-  sub->add_option("--noise", o->noise, "Sensor noise profile (raw source)")->capture_default_str();
-  sub->add_option("--placement", o->placement, "Sensor placement: tidy | random (any mount orientation)")
-      ->check(CLI::IsMember({"tidy", "random"}))
+  add_vendor_option(*sub, "--dds", o->vendor, "DDS vendor of all processes (default: $TWISTMOCAP_DDS, else fastdds)");
+  add_vendor_option(*sub, "--fusion-dds", o->fusion_vendor, "Vendor of the fusion process only (cross-vendor demo)");
+  add_vendor_option(*sub, "--echo-dds", o->echo_vendor, "Vendor of the live view only");
+  enum_names(sub->add_option("--source", o->source,
+                             "IMU node input: raw (simulated gyro/acc/mag through the onboard filter) | quaternion "
+                             "(true orientations)"),
+             kImuSourceNames, name_in(kImuSourceNames, o->source));
+  sub->add_option("--noise", o->noise, "Sensor noise profile (raw source)")
+      ->check(CLI::IsMember(noise_names()))
       ->capture_default_str();
+  enum_names(sub->add_option("--placement", o->placement, "Sensor placement: tidy | random (any mount orientation)"),
+             kPlacementNames, name_in(kPlacementNames, o->placement));
   sub->add_option("--seed", o->seed, "Seed of the noise and of random placement")->capture_default_str();
   sub->add_option("--domain", o->domain, "DDS domain id (default: 200 + pid mod 30, an isolated domain)")
       ->check(CLI::Range(0, 232));
   sub->add_flag("--quiet", o->quiet, "No live view, only the final tables");
-  sub->callback([o, &exit_code] {
-    ::signal(SIGINT, on_demo_signal);
-    ::signal(SIGTERM, on_demo_signal);
-    const bus::Vendor vendor = o->dds.empty() ? bus::default_vendor() : bus::parse_vendor(o->dds);
-    const bus::Vendor v_fusion = o->fusion_dds.empty() ? vendor : bus::parse_vendor(o->fusion_dds);
-    const bus::Vendor v_echo = o->echo_dds.empty() ? vendor : bus::parse_vendor(o->echo_dds);
-    if (!noise_profile(o->noise)) throw CLI::ValidationError("--noise", "unknown noise profile '" + o->noise + "'");
-    const auto motion = make_builtin_motion(o->motion);  // throws for an unknown name
-    const double duration_s = motion->duration_s();
-    const int domain = o->domain >= 0 ? o->domain : 200 + static_cast<int>(::getpid() % 30);
-    const std::string d = std::to_string(domain);
-    const std::string exe = self_executable();
-    const std::string vi(bus::name(vendor)), vf(bus::name(v_fusion)), ve(bus::name(v_echo));
-
-    std::printf("twistmocap demo: motion '%s' (%.0f s, starts with the still N-pose and T-pose), %s sensors, "
-                "%s input%s\n  processes: imu (%s) → fusion (%s) → echo (%s), DDS domain %d, loopback only\n\n",
-                o->motion.c_str(), duration_s, o->placement.c_str(), o->source.c_str(),
-                o->source == "raw" ? (", noise " + o->noise).c_str() : "", vi.c_str(), vf.c_str(), ve.c_str(), domain);
-    std::fflush(stdout);
-
-    // The recorder: this process's own participant, reliable reader of the skeleton stream.
-    bus::BusOptions bo;
-    bo.vendor = v_echo;
-    bo.domain_id = domain;
-    bo.name = "twistmocap-demo-recorder";
-    auto participant = bus::make_participant(bo);
-    std::mutex m;
-    std::vector<Recorded> recorded;
-    nodes::StreamStats stats;
-    bus::ReaderOptions<bus::Skeleton> ro;
-    ro.qos = bus::QosProfile::SkeletonReliable;
-    ro.on_sample = [&](const bus::Skeleton& k) {
-      const std::int64_t now = nodes::realtime_ns();
-      std::lock_guard lk(m);
-      recorded.push_back({k.frame_stamp_ns, k.calibrated, k});
-      stats.add(k.frame_sequence, now, now - k.first_sample_publish_stamp_ns);
-    };
-    auto reader = participant->make_reader<bus::Skeleton>(ro);
-
-    const std::string log_dir = "/tmp/twistmocap-demo-" + std::to_string(::getpid());
-    std::filesystem::create_directories(log_dir);
-    ChildProcess fusion({exe, "fusion", "--dds", vf, "--domain", d},
-                        {ChildProcess::Output::File, log_dir + "/fusion.log", {}});
-    // Motion time 0 two seconds from now, on a frame tick: every process has discovered the
-    // others by then, and the recorder knows which motion time each frame stamp is.
-    const std::int64_t period = 25'000'000;
-    const std::int64_t epoch = (nodes::realtime_ns() / period + 80) * period;
-    ChildProcess echo;
-    if (!o->quiet) {
-      echo = ChildProcess({exe, "echo", "--dds", ve, "--domain", d, "--duration",
-                           std::to_string(static_cast<int>(duration_s + 6))},
-                          {ChildProcess::Output::Inherit, {}, {}});
-    }
-    ChildProcess imu({exe, "imu", "--dds", vi, "--domain", d, "--motion", o->motion, "--source", o->source,
-                      "--noise", o->noise, "--placement", o->placement, "--seed", std::to_string(o->seed),
-                      "--epoch-ns", std::to_string(epoch), "--quiet"},
-                     {ChildProcess::Output::File, log_dir + "/imu.log", {}});
-    const auto limit = std::chrono::steady_clock::now() + std::chrono::duration<double>(duration_s + 30.0);
-    std::optional<int> imu_rc;
-    while (!g_demo_stop && std::chrono::steady_clock::now() < limit) {
-      if ((imu_rc = imu.poll())) break;
-      if (auto f = fusion.poll()) {
-        std::fprintf(stderr, "twistmocap demo: the fusion process ended early (exit %d); see %s/fusion.log\n", *f,
-                     log_dir.c_str());
-        break;
-      }
-      std::this_thread::sleep_for(50ms);
-    }
-    std::this_thread::sleep_for(300ms);  // the last frames in flight
-    imu.stop();
-    if (!o->quiet) echo.stop();
-    fusion.stop();
-    reader.reset();
-    participant.reset();
-    if (imu_rc && *imu_rc != 0) {
-      std::fprintf(stderr, "twistmocap demo: the IMU process failed (exit %d); see %s/imu.log\n", *imu_rc,
-                   log_dir.c_str());
-      exit_code = 1;
-      return;
-    }
-
-    // ---- accuracy against the simulated truth ----
-    double settle_s = 0.0;
-    for (const auto& ph : motion->phases())
-      if (ph.label == "n_pose" || ph.label == "t_pose") settle_s = std::max(settle_s, ph.end_s);
-    settle_s += 1.0;  // calibration happens on the still poses; evaluate the movements after them
-    std::map<std::string, std::pair<std::vector<double>, std::vector<double>>> curves;  // name → (truth, est)
-    std::vector<std::string> order;
-    std::size_t used = 0;
-    for (const auto& r : recorded) {
-      const double t = static_cast<double>(r.stamp_ns - epoch) * 1e-9;
-      if (t < settle_s || t > duration_s || !r.calibrated) continue;
-      ++used;
-      const BodyState truth = motion->state(t);
-      const IsbAngles isb = isb_angles(truth.parent_R_child);
-      const InterSegmentAngles inter = inter_segment_angles(truth.parent_R_child);
-      for (std::size_t j = 0; j < kJointCount; ++j) {
-        const auto jid = static_cast<JointId>(j);
-        const auto& js = r.skeleton.joints[j];
-        const IsbJointView v = isb_joint(isb, jid);
-        const double est[3] = {js.isb_first_deg, js.isb_second_deg, js.isb_third_deg};
-        for (int c = 0; c < 3; ++c) {
-          const std::string key = std::string(name(jid)) + " " + std::string(v.names[c]);
-          auto [it, fresh] = curves.try_emplace(key);
-          if (fresh) order.push_back(key);
-          it->second.first.push_back(v.deg[c]);
-          it->second.second.push_back(js.isb_valid && !v.gimbal_lock && !js.isb_gimbal_lock ? est[c] : NAN);
-        }
-        if (const double* ia = inter_segment_angle(inter, jid)) {
-          const std::string key = std::string(name(jid)) + " inter-segment";
-          auto [it, fresh] = curves.try_emplace(key);
-          if (fresh) order.push_back(key);
-          it->second.first.push_back(*ia);
-          it->second.second.push_back(js.inter_segment_valid ? js.inter_segment_deg : NAN);
-        }
-      }
-    }
-    std::printf("\n== Accuracy against the simulated truth (%zu frames after the calibration poses; angles "
-                "that moved ≥ %.0f°) ==\n", used, o->min_range_deg);
-    std::printf("  %-34s %7s %9s %9s %8s %7s\n", "angle", "range°", "MAD°", "RMSE°", "r", "n");
-    std::size_t shown = 0;
-    for (const auto& key : order) {
-      const auto& [tr, es] = curves[key];
-      const AngleAccuracy a = compare_angles(tr, es);
-      if (a.truth_range_deg < o->min_range_deg) continue;
-      ++shown;
-      std::printf("  %-34s %7.1f %9.2f %9.2f %8.4f %7zu\n", key.c_str(), a.truth_range_deg, a.mean_abs_diff_deg,
-                  a.rmse_deg, a.correlation, a.samples);
-    }
-    if (shown == 0) std::printf("  (no calibrated frames were received — see %s/*.log)\n", log_dir.c_str());
-    std::printf("  (paper Table I, real subjects vs optical mocap: elbow 1.5–2.6°, knee 3.1–4.2° mean difference, "
-                "r 0.90–0.96)\n");
-
-    // ---- latency ----
-    const auto& lat = stats.latency();
-    std::printf("\n== Latency: IMU sample written → skeleton received (this host, separate processes) ==\n");
-    std::printf("  frames %llu, lost %llu, rate %.2f Hz, p50 %.0f µs, p99 %.0f µs, max %.0f µs\n",
-                static_cast<unsigned long long>(stats.frames()), static_cast<unsigned long long>(stats.missing()),
-                stats.rate_hz(), lat.percentile(0.5) / 1e3, lat.percentile(0.99) / 1e3, lat.max() / 1e3);
-    std::printf("  logs: %s\n", log_dir.c_str());
-    exit_code = (shown > 0 && !g_demo_stop) ? 0 : 1;
-  });
+  sub->callback([o, &exit_code] { exit_code = guarded("demo", [&] { return run_demo(*o); }); });
 }
 
 }  // namespace twistmocap::cli

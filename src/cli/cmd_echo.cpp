@@ -8,8 +8,11 @@
 #include <string>
 #include <vector>
 
+#include <fmt/format.h>
+
 #include "bus_cli_options.hpp"
 #include "commands.hpp"
+#include "signals.hpp"
 #include "twistmocap/bus/participant.hpp"
 #include "twistmocap/nodes/echo_node.hpp"
 
@@ -39,14 +42,14 @@ int run_echo(const EchoOptions& o) {
   auto participant = bus::make_participant(bo);
   nodes::EchoNode node(*participant, p, std::cout);
   signals.set([&node] { node.stop(); });
-  if (!o.quiet && !p.ansi) std::printf("twistmocap echo: %s\n", describe(bo).c_str());
+  if (!o.quiet && !p.ansi) fmt::print("twistmocap echo: {}\n", describe(bo));
   std::fflush(stdout);
   const nodes::EchoSummary s = node.run();
   if (!o.quiet) nodes::print_summary(std::cout, s);
   std::cout.flush();
   if (s.skeletons == 0 && !signals.received()) {
-    std::fprintf(stderr, "twistmocap echo: no skeleton received from %s in %.3g s\n", describe(bo).c_str(),
-                 o.duration_s > 0 ? o.duration_s : s.elapsed_s);
+    fmt::print(stderr, "twistmocap echo: no skeleton received from {} in {:.3g} s\n", describe(bo),
+               o.duration_s > 0 ? o.duration_s : s.elapsed_s);
     return 1;
   }
   return 0;

@@ -2,12 +2,14 @@
 // in the form of the paper's Table I (mean absolute difference, RMSE, correlation), plus n.
 
 #include <cmath>
-#include <cstdio>
 #include <limits>
 #include <memory>
 #include <optional>
 #include <string>
 #include <vector>
+
+#include <fmt/format.h>
+#include <nlohmann/json.hpp>
 
 #include "commands.hpp"
 #include "twistmocap/core/metrics/accuracy.hpp"
@@ -39,16 +41,34 @@ double wrap_deg(double d) { return d - 360.0 * std::floor((d + 180.0) / 360.0); 
 
 std::string num(double v, int decimals) {
   if (!std::isfinite(v)) return "nan";
-  char b[64];
-  std::snprintf(b, sizeof b, "%.*f", decimals, v);
-  return b;
+  return fmt::format("{:.{}f}", v, decimals);
 }
 
-std::string json_num(double v) {
-  if (!std::isfinite(v)) return "null";
-  std::string s;
-  io::append_number(s, v);
-  return s;
+// A finite number, or null (JSON has no NaN).
+nlohmann::json json_num(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); }
+
+std::string kind_of(const io::AngleColumn& c) { return c.inter_segment ? "inter_segment" : "isb"; }
+
+// The table as JSON (docs/accuracy.md): one object per angle, null for what cannot be computed.
+std::string table_json(const EvaluateOptions& o, const std::vector<Row>& rows, std::size_t frames,
+                       std::int64_t first_t_ns) {
+  nlohmann::ordered_json angles = nlohmann::ordered_json::array();
+  for (const auto& r : rows)
+    angles.push_back({{"angle", r.column->name},
+                      {"kind", kind_of(*r.column)},
+                      {"joint", std::string(name(r.column->joint))},
+                      {"n", r.acc.samples},
+                      {"mean_abs_diff_deg", json_num(r.acc.mean_abs_diff_deg)},
+                      {"rmse_deg", json_num(r.acc.rmse_deg)},
+                      {"max_abs_diff_deg", json_num(r.acc.max_abs_diff_deg)},
+                      {"correlation", json_num(r.acc.correlation)},
+                      {"truth_range_deg", json_num(r.acc.truth_range_deg)}});
+  const nlohmann::ordered_json j = {{"truth", o.truth},
+                                    {"estimate", o.estimate},
+                                    {"frames", frames},
+                                    {"first_t_ns", first_t_ns},
+                                    {"angles", std::move(angles)}};
+  return j.dump(2) + "\n";
 }
 
 int run_evaluate(const EvaluateOptions& o) {
@@ -103,18 +123,18 @@ int run_evaluate(const EvaluateOptions& o) {
   }
 
   if (!o.quiet) {
-    std::printf("truth %s, estimate %s: %zu frames compared (after t = %.3f s)\n", o.truth.c_str(),
-                o.estimate.c_str(), at.size(), static_cast<double>(at.front() - truth.t_ns.front()) * 1e-9);
-    std::printf("%-40s %6s %9s %9s %8s %9s\n", "angle", "n", "MAD_deg", "RMSE_deg", "r", "range_deg");
+    fmt::print("truth {}, estimate {}: {} frames compared (after t = {:.3f} s)\n", o.truth, o.estimate, at.size(),
+               static_cast<double>(at.front() - truth.t_ns.front()) * 1e-9);
+    fmt::print("{:<40} {:>6} {:>9} {:>9} {:>8} {:>9}\n", "angle", "n", "MAD_deg", "RMSE_deg", "r", "range_deg");
     for (const auto& r : rows)
-      std::printf("%-40s %6zu %9s %9s %8s %9s\n", r.column->name.c_str(), r.acc.samples,
-                  num(r.acc.mean_abs_diff_deg, 3).c_str(), num(r.acc.rmse_deg, 3).c_str(),
-                  num(r.acc.correlation, 4).c_str(), num(r.acc.truth_range_deg, 1).c_str());
+      fmt::print("{:<40} {:6} {:>9} {:>9} {:>8} {:>9}\n", r.column->name, r.acc.samples,
+                 num(r.acc.mean_abs_diff_deg, 3), num(r.acc.rmse_deg, 3), num(r.acc.correlation, 4),
+                 num(r.acc.truth_range_deg, 1));
   }
   if (!o.csv.empty()) {
     std::string s = "angle,kind,joint,n,mean_abs_diff_deg,rmse_deg,max_abs_diff_deg,correlation,truth_range_deg\n";
     for (const auto& r : rows) {
-      s += r.column->name + "," + (r.column->inter_segment ? "inter_segment" : "isb") + "," +
+      s += r.column->name + "," + kind_of(*r.column) + "," +
            std::string(name(r.column->joint)) + "," + std::to_string(r.acc.samples);
       for (double v : {r.acc.mean_abs_diff_deg, r.acc.rmse_deg, r.acc.max_abs_diff_deg, r.acc.correlation,
                        r.acc.truth_range_deg})
@@ -123,31 +143,7 @@ int run_evaluate(const EvaluateOptions& o) {
     }
     io::write_text_file(o.csv, s);
   }
-  if (!o.json.empty()) {
-    auto str = [](const std::string& x) {
-      std::string q = "\"";
-      for (char ch : x) {
-        if (ch == '"' || ch == '\\') q += '\\';
-        q += ch;
-      }
-      return q + "\"";
-    };
-    std::string s = "{\n  \"truth\": " + str(o.truth) + ",\n  \"estimate\": " + str(o.estimate) +
-                    ",\n  \"frames\": " + std::to_string(at.size()) + ",\n  \"first_t_ns\": " +
-                    std::to_string(at.front()) + ",\n  \"angles\": [\n";
-    for (std::size_t i = 0; i < rows.size(); ++i) {
-      const auto& r = rows[i];
-      s += "    {\"angle\": " + str(r.column->name) + ", \"kind\": \"" +
-           (r.column->inter_segment ? "inter_segment" : "isb") + "\", \"joint\": \"" + std::string(name(r.column->joint)) +
-           "\", \"n\": " + std::to_string(r.acc.samples) + ", \"mean_abs_diff_deg\": " +
-           json_num(r.acc.mean_abs_diff_deg) + ", \"rmse_deg\": " + json_num(r.acc.rmse_deg) +
-           ", \"max_abs_diff_deg\": " + json_num(r.acc.max_abs_diff_deg) + ", \"correlation\": " +
-           json_num(r.acc.correlation) + ", \"truth_range_deg\": " + json_num(r.acc.truth_range_deg) + "}" +
-           (i + 1 < rows.size() ? ",\n" : "\n");
-    }
-    s += "  ]\n}\n";
-    io::write_text_file(o.json, s);
-  }
+  if (!o.json.empty()) io::write_text_file(o.json, table_json(o, rows, at.size(), at.front()));
   return 0;
 }
 

@@ -2,30 +2,27 @@
 // The pose is given as ISB joint angles; the IMU readings it would produce are simulated with
 // random mount rotations and heading offsets (calibrated exactly), then FrameSolver turns them
 // back into segment poses, joint positions and both kinds of joint angles, and prints them.
-#include <cmath>
 #include <algorithm>
-#include <cstdio>
+#include <cmath>
 #include <limits>
-#include <memory>
 #include <map>
+#include <memory>
 #include <numbers>
 #include <random>
 #include <string>
 #include <vector>
 
 #include <Eigen/Geometry>
+#include <fmt/format.h>
 
 #include "commands.hpp"
-#include "twistmocap/core/kinematics/anthropometry.hpp"
-#include "twistmocap/core/frame/frame_solver.hpp"
+#include "subject_options.hpp"
 #include "twistmocap/core/angles/joint_angles.hpp"
-#include "twistmocap/io/body_model_yaml.hpp"
-#include "twistmocap/io/sensor_map_yaml.hpp"
+#include "twistmocap/core/frame/frame_solver.hpp"
+#include "twistmocap/core/lie/units.hpp"
 
 namespace twistmocap::cli {
 namespace {
-
-constexpr double kDeg = 180.0 / std::numbers::pi;
 
 struct Pose {
   const char* description;
@@ -102,9 +99,7 @@ const char* mark(Validity v) {
 
 struct Options {
   std::string pose = "npose";
-  double height_m = 1.75;
-  std::string body_file;
-  std::string sensors_file;
+  SubjectOptions subject;
   double facing_deg = 0.0;
   unsigned seed = 1;
   std::vector<std::string> drop;
@@ -114,13 +109,7 @@ struct Options {
 int run(const Options& o) {
   const auto poses = builtin_poses();
   const Pose& pose = poses.at(o.pose);
-  const BodyModel model = o.body_file.empty() ? make_body_model(o.height_m) : io::load_body_model(o.body_file);
-  SensorMap sensors;
-  if (o.sensors_file.empty()) {
-    for (std::size_t s = 0; s < kSegmentCount; ++s) sensors.assign(static_cast<SensorId>(s + 1), static_cast<SegmentId>(s));
-  } else {
-    sensors = io::load_sensor_map(o.sensors_file);
-  }
+  const auto [model, sensors] = load_subject(o.subject);
 
   // Random mounts and heading offsets, calibrated exactly: the output must not depend on them.
   std::mt19937 rng(o.seed);
@@ -136,7 +125,7 @@ int run(const Options& o) {
   // The readings the IMUs would report: earth_R_sensor = world_R_earthᵀ · world_R_segment · sensor_R_segmentᵀ.
   const JointRotations parent_R_child = isb_pose(pose.angles);
   std::array<Eigen::Quaterniond, kSegmentCount> world_R;
-  world_R[0] = Eigen::Quaterniond(Eigen::AngleAxisd(o.facing_deg / kDeg, Eigen::Vector3d::UnitZ()));
+  world_R[0] = Eigen::Quaterniond(Eigen::AngleAxisd(o.facing_deg * kRadPerDeg, Eigen::Vector3d::UnitZ()));
   for (JointId j : model.order) world_R[index(child(j))] = world_R[index(model.joint(j).parent)] * parent_R_child[index(j)];
   std::vector<SensorReading> readings;
   for (std::size_t s = 0; s < kSegmentCount; ++s) {
@@ -152,63 +141,54 @@ int run(const Options& o) {
   const FrameSolver solver(model, sensors, calibration);
   const SkeletonFrame f = solver.solve(0, readings);
 
-  std::printf("twistmocap frame — pose \"%s\": %s\n", o.pose.c_str(), pose.description);
-  std::printf("subject %s, height %.2f m; %zu sensors mapped, %zu readings (random mounts, exact calibration)\n",
-              model.subject.empty() ? "(default)" : model.subject.c_str(), model.height_m, sensors.size(),
-              readings.size());
-  std::printf("measured segments %zu/%zu; rejected inputs: %zu\n", f.measured_segments(), kSegmentCount,
-              f.rejected.total());
-  for (const auto& r : f.rejected.view())
-    std::printf("  sensor %u: %s\n", r.sensor, std::string(to_string(r.reason)).c_str());
+  fmt::print("twistmocap frame — pose \"{}\": {}\n", o.pose, pose.description);
+  fmt::print("subject {}, height {:.2f} m; {} sensors mapped, {} readings (random mounts, exact calibration)\n",
+             model.subject.empty() ? "(default)" : model.subject, model.height_m, sensors.size(), readings.size());
+  fmt::print("measured segments {}/{}; rejected inputs: {}\n", f.measured_segments(), kSegmentCount,
+             f.rejected.total());
+  for (const auto& r : f.rejected.view()) fmt::print("  sensor {}: {}\n", r.sensor, to_string(r.reason));
 
-  std::printf("\nSegments — world frame: x forward, y left, z up [m]; origin at the proximal joint (pelvis: root)\n");
-  std::printf("%-16s %8s %8s %8s  %7s %-22s %8s %8s %8s  %-9s %s\n", "segment", "x", "y", "z", "rot°",
-              "about axis", "tip x", "tip y", "tip z", "validity", "reason");
+  fmt::print("\nSegments — world frame: x forward, y left, z up [m]; origin at the proximal joint (pelvis: root)\n");
+  fmt::print("{:<16} {:>8} {:>8} {:>8}  {:>7} {:<22} {:>8} {:>8} {:>8}  {:<9} {}\n", "segment", "x", "y", "z", "rot°",
+             "about axis", "tip x", "tip y", "tip z", "validity", "reason");
   for (std::size_t s = 0; s < kSegmentCount; ++s) {
     const SegmentState& st = f.segments[s];
     const Eigen::AngleAxisd aa(st.world_T_segment.rotation());
     const Eigen::Vector3d p = clean(st.world_T_segment.translation()), t = clean(f.segment_tip[s]);
     const Eigen::Vector3d ax = aa.angle() < 1e-9 ? Eigen::Vector3d::Zero() : clean(aa.axis());
-    char axis[64];
-    std::snprintf(axis, sizeof axis, "[%+.3f %+.3f %+.3f]", ax.x(), ax.y(), ax.z());
-    std::printf("%-16s %8.3f %8.3f %8.3f  %7.1f %-22s %8.3f %8.3f %8.3f  %-9s %s\n",
-                std::string(name(static_cast<SegmentId>(s))).c_str(), p.x(), p.y(), p.z(), clean(aa.angle() * kDeg, 0.1), axis,
-                t.x(), t.y(), t.z(), mark(st.validity),
-                st.reason == Reason::Ok ? "" : std::string(to_string(st.reason)).c_str());
+    const std::string axis = fmt::format("[{:+.3f} {:+.3f} {:+.3f}]", ax.x(), ax.y(), ax.z());
+    fmt::print("{:<16} {:8.3f} {:8.3f} {:8.3f}  {:7.1f} {:<22} {:8.3f} {:8.3f} {:8.3f}  {:<9} {}\n",
+               name(static_cast<SegmentId>(s)), p.x(), p.y(), p.z(), clean(aa.angle() * kDegPerRad, 0.1), axis, t.x(),
+               t.y(), t.z(), mark(st.validity), st.reason == Reason::Ok ? std::string_view{} : to_string(st.reason));
   }
 
-  std::printf("\nJoint centres [m]\n%-16s %8s %8s %8s  %s\n", "joint", "x", "y", "z", "validity");
+  fmt::print("\nJoint centres [m]\n{:<16} {:>8} {:>8} {:>8}  {}\n", "joint", "x", "y", "z", "validity");
   for (std::size_t j = 0; j < kJointCount; ++j) {
     const Eigen::Vector3d p = clean(f.joint_position[j]);
-    std::printf("%-16s %8.3f %8.3f %8.3f  %s\n", std::string(name(static_cast<JointId>(j))).c_str(), p.x(), p.y(),
-                p.z(), mark(f.joint_position_validity[j]));
+    fmt::print("{:<16} {:8.3f} {:8.3f} {:8.3f}  {}\n", name(static_cast<JointId>(j)), p.x(), p.y(), p.z(),
+               mark(f.joint_position_validity[j]));
   }
 
-  std::printf("\nJoint angles [deg] — ISB (Wu 2002/2005; knee Grood & Suntay), 0 in the N-pose, each named by its\n"
-              "positive direction; inter-segment = angle between the segments' long axes (paper §IV)\n");
-  std::printf("%-16s %-28s%-28s%-28s %9s  %s\n", "joint", "ISB angle 1", "ISB angle 2", "ISB angle 3", "inter-seg",
-              "validity");
+  fmt::print("\nJoint angles [deg] — ISB (Wu 2002/2005; knee Grood & Suntay), 0 in the N-pose, each named by its\n"
+             "positive direction; inter-segment = angle between the segments' long axes (paper §IV)\n");
+  fmt::print("{:<16} {:<28}{:<28}{:<28} {:>9}  {}\n", "joint", "ISB angle 1", "ISB angle 2", "ISB angle 3", "inter-seg",
+             "validity");
   for (std::size_t j = 0; j < kJointCount; ++j) {
     const auto jid = static_cast<JointId>(j);
     const IsbJointView v = isb_joint(f.isb, jid);
     const bool known = f.angles_validity(jid) != Validity::Invalid;  // invalid angles are not printed
     std::string isb;
     for (int k = 0; k < 3; ++k) {
-      char cell[40];
-      if (known) std::snprintf(cell, sizeof cell, "%-19s%7.1f  ", std::string(v.names[k]).c_str(), clean(v.deg[k], 0.1));
-      else std::snprintf(cell, sizeof cell, "%-19s%7s  ", std::string(v.names[k]).c_str(), "-");
-      isb += cell;
+      if (known) isb += fmt::format("{:<19}{:7.1f}  ", v.names[k], clean(v.deg[k], 0.1));
+      else isb += fmt::format("{:<19}{:>7}  ", v.names[k], "-");
     }
-    char inter[16] = "";
-    if (const double* d = inter_segment_angle(f.inter_segment, jid)) {
-      if (known) std::snprintf(inter, sizeof inter, "%.1f", clean(*d, 0.1));
-      else std::snprintf(inter, sizeof inter, "-");
-    }
-    std::printf("%-16s %s%9s  %s%s\n", std::string(name(jid)).c_str(), isb.c_str(), inter, mark(f.angles_validity(jid)),
-                known && v.gimbal_lock ? (jid == JointId::LeftShoulder || jid == JointId::RightShoulder
-                                     ? "  (gimbal lock: plane of elevation undefined, set 0)"
-                                     : "  (gimbal lock: third angle set 0)")
-                              : "");
+    std::string inter;
+    if (const double* d = inter_segment_angle(f.inter_segment, jid)) inter = known ? fmt::format("{:.1f}", clean(*d, 0.1)) : "-";
+    const char* lock = !(known && v.gimbal_lock) ? ""
+                       : jid == JointId::LeftShoulder || jid == JointId::RightShoulder
+                           ? "  (gimbal lock: plane of elevation undefined, set 0)"
+                           : "  (gimbal lock: third angle set 0)";
+    fmt::print("{:<16} {}{:>9}  {}{}\n", name(jid), isb, inter, mark(f.angles_validity(jid)), lock);
   }
   return 0;
 }
@@ -228,15 +208,7 @@ void register_frame(CLI::App& app, int& exit_code) {
   std::string pose_help = "Built-in pose:";
   for (const auto& [k, v] : builtin_poses()) pose_help += "\n  " + k + ": " + v.description;
   sub->add_option("--pose", o->pose, pose_help)->check(CLI::IsMember(pose_names))->capture_default_str();
-  auto* height = sub->add_option("--height", o->height_m, "Body height [m]; segment lengths scaled (Winter 2009)")
-                     ->check(CLI::Range(0.5, 2.5))
-                     ->capture_default_str();
-  sub->add_option("--body", o->body_file, "Body-model YAML (config/body/default.yaml format) instead of --height")
-      ->check(CLI::ExistingFile)
-      ->excludes(height);
-  sub->add_option("--sensors", o->sensors_file,
-                  "Sensor-map YAML (config/sensors/); segments without a sensor follow their parent")
-      ->check(CLI::ExistingFile);
+  add_subject_options(*sub, o->subject);
   sub->add_option("--facing", o->facing_deg, "Subject's facing, degrees about the vertical from the world x axis")
       ->capture_default_str();
   sub->add_option("--seed", o->seed, "Seed of the random mount rotations and heading offsets")->capture_default_str();

@@ -2,14 +2,20 @@
 // Skeleton, Calibration and Status out. Thin main around nodes::FusionNode.
 
 #include <chrono>
+#include <condition_variable>
 #include <cstdio>
 #include <memory>
+#include <mutex>
 #include <string>
 #include <thread>
 #include <vector>
 
+#include <fmt/format.h>
+
 #include "bus_cli_options.hpp"
 #include "commands.hpp"
+#include "signals.hpp"
+#include "subject_options.hpp"
 #include "twistmocap/bus/participant.hpp"
 #include "twistmocap/nodes/echo_node.hpp"
 #include "twistmocap/nodes/fusion_node.hpp"
@@ -19,8 +25,7 @@ namespace {
 
 struct FusionOptions {
   BusCliOptions bus;
-  std::string sensors_file, body_file;
-  double height_m = 1.75;
+  SubjectOptions subject_model;
   std::uint32_t source_id = 1;
   std::int32_t strength = 0;
   bool no_auto_calibrate = false;
@@ -32,8 +37,7 @@ struct FusionOptions {
 
 int run_fusion(const FusionOptions& o) {
   StopOnSignal signals(nullptr);
-  BodyModel model = load_body(o.body_file, o.height_m);
-  const SensorMap map = load_sensors(o.sensors_file);
+  auto [model, map] = load_subject(o.subject_model);
   nodes::FusionNodeParams p;
   p.source_id = o.source_id;
   p.ownership_strength = o.strength;
@@ -49,9 +53,9 @@ int run_fusion(const FusionOptions& o) {
   nodes::FusionNode node(*participant, std::move(model), map, p);
   signals.set([&node] { node.stop(); });
   if (!o.quiet) {
-    std::printf("twistmocap fusion: source %u, strength %d, %zu mapped sensors, %s calibration, %s\n", o.source_id,
-                o.strength, map.size(), p.auto_calibrate ? "automatic (N-pose, then T-pose)" : "on command",
-                describe(bo).c_str());
+    fmt::print("twistmocap fusion: source {}, strength {}, {} mapped sensors, {} calibration, {}\n", o.source_id,
+               o.strength, map.size(), p.auto_calibrate ? "automatic (N-pose, then T-pose)" : "on command",
+               describe(bo));
     std::fflush(stdout);
   }
   std::thread timer;
@@ -73,17 +77,15 @@ int run_fusion(const FusionOptions& o) {
 
   const auto c = node.counters();
   if (!o.quiet) {
-    std::printf("twistmocap fusion: %llu samples received (%llu ignored), %zu subject(s)\n",
-                static_cast<unsigned long long>(c.samples_received), static_cast<unsigned long long>(c.samples_ignored),
-                c.subjects.size());
+    fmt::print("twistmocap fusion: {} samples received ({} ignored), {} subject(s)\n", c.samples_received,
+               c.samples_ignored, c.subjects.size());
     for (const auto& [id, s] : c.subjects)
-      std::printf("  subject %u: %llu skeletons (%llu incomplete), %llu samples rejected, %s, state %s\n", id,
-                  static_cast<unsigned long long>(s.frames), static_cast<unsigned long long>(s.frames_incomplete),
-                  static_cast<unsigned long long>(s.rejected), s.calibrated ? "calibrated" : "not calibrated",
-                  nodes::to_string(s.state));
+      fmt::print("  subject {}: {} skeletons ({} incomplete), {} samples rejected, {}, state {}\n", id, s.frames,
+                 s.frames_incomplete, s.rejected, s.calibrated ? "calibrated" : "not calibrated",
+                 nodes::to_string(s.state));
   }
   if (o.duration_s > 0 && c.samples_received == 0 && !signals.received()) {
-    std::fprintf(stderr, "twistmocap fusion: no IMU sample received (%s) in %g s\n", describe(bo).c_str(), o.duration_s);
+    fmt::print(stderr, "twistmocap fusion: no IMU sample received ({}) in {:g} s\n", describe(bo), o.duration_s);
     return 1;
   }
   return 0;
@@ -98,14 +100,7 @@ void register_fusion(CLI::App& app, int& exit_code) {
       "calibrates (automatically from the N-pose then T-pose still phases, or on command), computes the "
       "kinematics and joint angles, and publishes Skeleton, Calibration (transient local) and Status.");
   auto o = std::make_shared<FusionOptions>();
-  sub->add_option("--sensors", o->sensors_file, "Sensor-map YAML, same for every subject (default: ids 1–15)")
-      ->check(CLI::ExistingFile);
-  auto* height = sub->add_option("--height", o->height_m, "Body height [m] (segment lengths scaled)")
-                     ->check(CLI::Range(0.5, 2.5))
-                     ->capture_default_str();
-  sub->add_option("--body", o->body_file, "Body-model YAML (config/body/default.yaml) instead of --height")
-      ->check(CLI::ExistingFile)
-      ->excludes(height);
+  add_subject_options(*sub, o->subject_model);  // the same for every subject
   sub->add_option("--source-id", o->source_id, "This fusion participant's id (in every Skeleton/Status)")
       ->capture_default_str();
   sub->add_option("--strength", o->strength,

@@ -4,13 +4,18 @@
 #include <cmath>
 #include <cstdio>
 #include <memory>
-#include <numbers>
 #include <string>
 #include <vector>
 
+#include <fmt/format.h>
+
 #include "bus_cli_options.hpp"
+#include "cli_enums.hpp"
 #include "commands.hpp"
+#include "signals.hpp"
+#include "subject_options.hpp"
 #include "twistmocap/bus/participant.hpp"
+#include "twistmocap/core/lie/units.hpp"
 #include "twistmocap/core/sim/protocols.hpp"
 #include "twistmocap/io/bvh.hpp"
 #include "twistmocap/io/error.hpp"
@@ -23,15 +28,14 @@ namespace {
 struct ImuOptions {
   BusCliOptions bus;
   std::uint32_t subject = 1;
-  std::string source = "raw";
+  nodes::ImuSource source = nodes::ImuSource::Raw;
   std::string motion = "upper_limb";
-  std::string placement = "tidy";
+  Placement placement = Placement::Tidy;
   std::string noise;  // empty: mpu9250_cal for raw
   std::uint64_t seed = 1;
-  std::string sensors_file, body_file;
-  double height_m = 1.75;
+  SubjectOptions subject_model;
   double rate_hz = 40.0, raw_rate_hz = 200.0;
-  std::string filter = "madgwick";
+  FilterKind filter = FilterKind::Madgwick;
   bool six_d = false, publish_raw = false, random_headings = false, loop = false;
   double duration_s = 0.0;
   std::vector<std::string> only;
@@ -54,11 +58,11 @@ std::shared_ptr<const MotionSource> load_motion(const ImuOptions& o, const BodyM
       throw io::InputError(o.motion, "unknown BVH skeleton (the built-in mappings are for CMU and Daz skeletons)");
     io::BvhMotionParams p;
     p.calibration_still_s = o.calibration_still_s;
-    p.facing_rad = o.facing_deg * std::numbers::pi / 180.0;
+    p.facing_rad = o.facing_deg * kRadPerDeg;
     return io::make_bvh_motion(clip, *io::builtin_bvh_mapping(*dialect), p);
   }
   BuiltinMotionParams p;
-  p.facing_rad = o.facing_deg * std::numbers::pi / 180.0;
+  p.facing_rad = o.facing_deg * kRadPerDeg;
   p.start_position_m.z() = standing_root_height(model);
   p.calibration_still_s = o.calibration_still_s;
   p.speed = o.speed;
@@ -71,10 +75,15 @@ std::shared_ptr<const MotionSource> load_motion(const ImuOptions& o, const BodyM
   return m;
 }
 
+// The node's own name for the chosen filter (until the node takes a FilterKind).
+nodes::OnboardFilter onboard_filter(FilterKind k) {
+  return k == FilterKind::Tian ? nodes::OnboardFilter::Complementary : nodes::OnboardFilter::Madgwick;
+}
+
 int run_imu(const ImuOptions& o) {
   StopOnSignal signals(nullptr);
-  const auto model = std::make_shared<const BodyModel>(load_body(o.body_file, o.height_m));
-  const SensorMap map = load_sensors(o.sensors_file);
+  const auto model = std::make_shared<const BodyModel>(load_body(o.subject_model));
+  const SensorMap map = load_sensors(o.subject_model);
   std::vector<QuaternionStream> rec_q;
   std::vector<RawStream> rec_raw;
   if (!o.replay.empty()) {
@@ -85,20 +94,14 @@ int run_imu(const ImuOptions& o) {
 
   nodes::ImuNodeParams p;
   p.subject_id = o.subject;
-  p.source = o.source == "quaternion" ? nodes::ImuSource::Quaternion : nodes::ImuSource::Raw;
+  p.source = o.source;
   p.publish_rate_hz = o.rate_hz;
   p.raw_rate_hz = o.raw_rate_hz;
-  p.filter = o.filter == "complementary" ? nodes::OnboardFilter::Complementary : nodes::OnboardFilter::Madgwick;
+  p.filter = onboard_filter(o.filter);
   p.use_magnetometer = !o.six_d;
   p.publish_raw = o.publish_raw;
   const std::string noise_name = o.noise.empty() ? (p.source == nodes::ImuSource::Raw ? "mpu9250_cal" : "none") : o.noise;
-  const auto noise = noise_profile(noise_name);
-  if (!noise) {
-    std::string names;
-    for (auto n : noise_profile_names()) names += (names.empty() ? "" : ", ") + std::string(n);
-    throw std::invalid_argument("unknown noise profile '" + noise_name + "' (known: " + names + ")");
-  }
-  p.noise = *noise;
+  p.noise = *noise_profile(noise_name);  // --noise is checked at parsing
   p.seed = o.seed;
   p.only_sensors = parse_id_list(o.only);
   if (o.stop_sensor >= 0) {
@@ -110,8 +113,7 @@ int run_imu(const ImuOptions& o) {
   if (o.epoch_ns >= 0) p.motion_epoch_ns = o.epoch_ns;
   p.wait_for_readers = o.wait_readers;
   p.wait_for_readers_timeout_s = o.wait_timeout_s;
-  const auto mounts = nodes::make_mounts(*model, map, o.placement == "random" ? Placement::Random : Placement::Tidy,
-                                         o.seed, o.random_headings);
+  const auto mounts = nodes::make_mounts(*model, map, o.placement, o.seed, o.random_headings);
 
   const bus::BusOptions bo = to_bus_options(o.bus, "twistmocap_imu_" + std::to_string(o.subject));
   auto participant = bus::make_participant(bo);
@@ -123,26 +125,25 @@ int run_imu(const ImuOptions& o) {
   if (!o.quiet) {
     std::size_t n = p.only_sensors.empty() ? mounts.size() : p.only_sensors.size();
     if (!o.replay.empty()) n = p.only_sensors.empty() ? node.mounts().size() : p.only_sensors.size();
+    const std::string filter = fmt::format("{} {} filter", name(o.filter), o.six_d ? "6D" : "9D");
     std::string what;
     if (node.params().source == nodes::ImuSource::Quaternion) what = o.replay.empty() ? "true quaternions" : "recorded quaternions";
-    else if (!o.replay.empty()) what = "recorded raw → " + o.filter + (o.six_d ? " 6D" : " 9D") + " filter";
-    else what = "raw " + std::to_string(static_cast<int>(o.raw_rate_hz)) + " Hz → " + o.filter + (o.six_d ? " 6D" : " 9D") +
-                " filter, noise " + noise_name;
+    else if (!o.replay.empty()) what = "recorded raw → " + filter;
+    else what = fmt::format("raw {} Hz → {}, noise {}", static_cast<int>(o.raw_rate_hz), filter, noise_name);
     if (o.replay.empty())
-      std::printf("twistmocap imu: subject %u, %zu sensor(s), %s, motion %s (%.1f s%s), %s\n", o.subject, n, what.c_str(),
-                  o.motion.c_str(), motion->duration_s(), o.loop ? ", looping" : "", describe(bo).c_str());
+      fmt::print("twistmocap imu: subject {}, {} sensor(s), {}, motion {} ({:.1f} s{}), {}\n", o.subject, n, what,
+                 o.motion, motion->duration_s(), o.loop ? ", looping" : "", describe(bo));
     else
-      std::printf("twistmocap imu: subject %u, %zu sensor(s), %s from %s%s, %s\n", o.subject, n, what.c_str(),
-                  o.replay.c_str(), o.loop ? ", looping" : "", describe(bo).c_str());
+      fmt::print("twistmocap imu: subject {}, {} sensor(s), {} from {}{}, {}\n", o.subject, n, what, o.replay,
+                 o.loop ? ", looping" : "", describe(bo));
     std::fflush(stdout);
   }
   node.run();
   const auto c = node.counters();
   if (!o.quiet)
-    std::printf("twistmocap imu: %llu samples published in %llu ticks (%llu late, %llu write failures)%s\n",
-                static_cast<unsigned long long>(c.samples_published), static_cast<unsigned long long>(c.ticks),
-                static_cast<unsigned long long>(c.late_ticks), static_cast<unsigned long long>(c.write_failures),
-                signals.received() ? ", stopped by signal" : "");
+    fmt::print("twistmocap imu: {} samples published in {} ticks ({} late, {} write failures){}\n",
+               c.samples_published, c.ticks, c.late_ticks, c.write_failures,
+               signals.received() ? ", stopped by signal" : "");
   return 0;
 }
 
@@ -156,10 +157,10 @@ void register_imu(CLI::App& app, int& exit_code) {
       "--only-sensors (and one --epoch-ns) to split a subject over processes or machines.");
   auto o = std::make_shared<ImuOptions>();
   sub->add_option("--subject", o->subject, "Subject id (the key of every sample)")->capture_default_str();
-  sub->add_option("--source", o->source,
-                  "raw: simulated gyro/acc/mag → onboard filter → quaternion | quaternion: the true orientation")
-      ->check(CLI::IsMember({"raw", "quaternion"}))
-      ->capture_default_str();
+  enum_names(sub->add_option("--source", o->source,
+                             "raw: simulated gyro/acc/mag → onboard filter → quaternion | quaternion: the true "
+                             "orientation"),
+             kImuSourceNames, name_in(kImuSourceNames, o->source));
   std::string motions;
   for (auto n : builtin_motion_names()) motions += (motions.empty() ? "" : ", ") + std::string(n);
   sub->add_option("--motion", o->motion,
@@ -169,24 +170,21 @@ void register_imu(CLI::App& app, int& exit_code) {
                   "Replay a recorded raw.csv (through the onboard filter) or quaternions.csv (twistmocap simulate) "
                   "instead of simulating")
       ->check(CLI::ExistingFile);
-  sub->add_option("--placement", o->placement, "Sensor placement: tidy (documented) | random (seeded rotation and spot)")
-      ->check(CLI::IsMember({"tidy", "random"}))
-      ->capture_default_str();
-  sub->add_option("--noise", o->noise, "Noise profile for raw: none, mpu9250, mpu9250_cal (default mpu9250_cal)");
+  enum_names(sub->add_option("--placement", o->placement,
+                             "Sensor placement: tidy (documented) | random (seeded rotation and spot)"),
+             kPlacementNames, name_in(kPlacementNames, o->placement));
+  sub->add_option("--noise", o->noise, "Noise profile (default: mpu9250_cal for raw, none for quaternion)")
+      ->check(CLI::IsMember(noise_names()));
   sub->add_option("--seed", o->seed, "Seed of the noise and the random placement")->capture_default_str();
-  sub->add_option("--sensors", o->sensors_file, "Sensor-map YAML (default: ids 1–15 = config/sensors/full_body.yaml)")
-      ->check(CLI::ExistingFile);
-  auto* height = sub->add_option("--height", o->height_m, "Body height [m] (segment lengths scaled)")
-                     ->check(CLI::Range(0.5, 2.5))
-                     ->capture_default_str();
-  sub->add_option("--body", o->body_file, "Body-model YAML instead of --height")->check(CLI::ExistingFile)->excludes(height);
+  add_subject_options(*sub, o->subject_model);
   sub->add_option("--rate", o->rate_hz, "Publish rate [Hz]")->check(CLI::Range(1.0, 1000.0))->capture_default_str();
   sub->add_option("--raw-rate", o->raw_rate_hz, "Raw sampling rate [Hz], a whole multiple of --rate")
       ->check(CLI::Range(1.0, 2000.0))
       ->capture_default_str();
-  sub->add_option("--filter", o->filter, "Onboard filter: madgwick | complementary")
-      ->check(CLI::IsMember({"madgwick", "complementary"}))
-      ->capture_default_str();
+  enum_names(sub->add_option("--filter", o->filter,
+                             "Onboard filter: madgwick | tian (the adaptive complementary filter; also "
+                             "'complementary')"),
+             kFilterNames, name(o->filter));
   sub->add_flag("--6d", o->six_d, "6D filter (no magnetometer: heading drifts, calibration still works)");
   sub->add_flag("--publish-raw", o->publish_raw, "Also send the raw gyro/acc/mag fields");
   sub->add_flag("--random-headings", o->random_headings,

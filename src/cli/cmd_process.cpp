@@ -12,8 +12,13 @@
 #include <string>
 #include <vector>
 
+#include <fmt/format.h>
+
+#include "cli_enums.hpp"
 #include "commands.hpp"
+#include "subject_options.hpp"
 #include "twistmocap/core/kinematics/anthropometry.hpp"
+#include "twistmocap/core/lie/units.hpp"
 #include "twistmocap/core/pipeline/offline_pipeline.hpp"
 #include "twistmocap/io/body_model_yaml.hpp"
 #include "twistmocap/io/csv.hpp"
@@ -25,17 +30,30 @@
 namespace twistmocap::cli {
 namespace {
 
+enum class InputStream : std::uint8_t { Raw, Quaternion, Auto };
+constexpr std::array<EnumName<InputStream>, 3> kInputStreamNames{{
+    {"raw", InputStream::Raw},
+    {"quaternion", InputStream::Quaternion},
+    {"auto", InputStream::Auto},
+}};
+
 struct ProcessOptions {
   std::vector<std::string> inputs;
   std::string out;
-  std::string filter = "tian";
-  std::string input = "auto";
-  std::string body;
-  std::string sensors;
-  std::optional<double> height_m;
+  FilterKind filter = FilterKind::Tian;
+  InputStream input = InputStream::Auto;
+  SubjectOptions subject;
   double frame_rate_hz = 40.0;
   bool quiet = false;
 };
+
+// The pipeline's parameters from the options (the filter choice and the frame rate).
+OfflinePipelineParams pipeline_params(const ProcessOptions& o) {
+  OfflinePipelineParams params;
+  params.filter = o.filter;
+  params.frame_rate_hz = o.frame_rate_hz;
+  return params;
+}
 
 struct Inputs {
   std::optional<std::string> raw, quaternions, body, sensors;
@@ -81,38 +99,35 @@ Inputs resolve(const ProcessOptions& o) {
     if (!in.body && fs::exists(*dir / "body.yaml")) in.body = (*dir / "body.yaml").string();
     if (!in.sensors && fs::exists(*dir / "sensors.yaml")) in.sensors = (*dir / "sensors.yaml").string();
   }
-  if (!o.body.empty()) in.body = o.body;
-  if (!o.sensors.empty()) in.sensors = o.sensors;
+  if (!o.subject.body_file.empty()) in.body = o.subject.body_file;
+  if (!o.subject.sensors_file.empty()) in.sensors = o.subject.sensors_file;
   return in;
 }
 
 int run_process(const ProcessOptions& o) {
   const Inputs in = resolve(o);
-  if (o.filter != "tian" && o.filter != "madgwick")
-    throw io::InputError("--filter", "expected tian or madgwick, got '" + o.filter + "'");
   bool use_raw = false;
-  if (o.input == "raw") {
-    if (!in.raw) throw io::InputError("--input raw", "no raw stream (raw.csv) among the inputs");
-    use_raw = true;
-  } else if (o.input == "quaternion") {
-    if (!in.quaternions) throw io::InputError("--input quaternion", "no quaternion stream (quaternions.csv) among the inputs");
-  } else if (o.input == "auto") {
-    if (!in.quaternions && !in.raw) throw io::InputError("process", "no sensor stream (raw.csv or quaternions.csv) found");
-    use_raw = !in.quaternions;
-  } else {
-    throw io::InputError("--input", "expected raw, quaternion or auto, got '" + o.input + "'");
+  switch (o.input) {
+    case InputStream::Raw:
+      if (!in.raw) throw io::InputError("--input raw", "no raw stream (raw.csv) among the inputs");
+      use_raw = true;
+      break;
+    case InputStream::Quaternion:
+      if (!in.quaternions) throw io::InputError("--input quaternion", "no quaternion stream (quaternions.csv) among the inputs");
+      break;
+    case InputStream::Auto:
+      if (!in.quaternions && !in.raw) throw io::InputError("process", "no sensor stream (raw.csv or quaternions.csv) found");
+      use_raw = !in.quaternions;
+      break;
   }
   if (!in.sensors) throw io::InputError("process", "no sensor map: put sensors.yaml beside the streams or pass --sensors");
 
   const SensorMap map = io::load_sensor_map(*in.sensors);
   BodyModel model;
-  if (o.height_m) model = make_body_model(*o.height_m);
+  if (o.subject.height_m) model = make_body_model(*o.subject.height_m);
   else if (in.body) model = io::load_body_model(*in.body);
-  else model = make_body_model(1.75);
-
-  OfflinePipelineParams params;
-  params.filter = o.filter == "madgwick" ? FilterKind::Madgwick : FilterKind::Tian;
-  params.frame_rate_hz = o.frame_rate_hz;
+  else model = make_body_model(SubjectOptions::kDefaultHeightM);
+  const OfflinePipelineParams params = pipeline_params(o);
 
   const bool tty = !o.quiet && isatty(2) != 0;
   int last = -1;
@@ -122,7 +137,7 @@ int run_process(const ProcessOptions& o) {
       const int pct = static_cast<int>(f * 100.0);
       if (pct == last) return;
       last = pct;
-      std::fprintf(stderr, "\rprocess: %3d%%", pct);
+      fmt::print(stderr, "\rprocess: {:3}%", pct);
     };
 
   // Frames are formatted as they are solved (no frame array: less memory, half the page faults).
@@ -138,25 +153,25 @@ int run_process(const ProcessOptions& o) {
     r = use_raw ? run_offline_pipeline(model, map, io::read_raw_csv(*in.raw), params, progress, sink)
                 : run_offline_pipeline(model, map, io::read_quaternion_csv(*in.quaternions), params, progress, sink);
   } catch (const std::invalid_argument& e) {
-    if (tty) std::fprintf(stderr, "\n");
+    if (tty) fmt::print(stderr, "\n");
     throw io::InputError(use_raw ? *in.raw : *in.quaternions, e.what());
   }
-  if (tty) std::fprintf(stderr, "\n");
-  for (const auto& p : r.problems) std::fprintf(stderr, "process: warning: %s\n", p.c_str());
+  if (tty) fmt::print(stderr, "\n");
+  for (const auto& p : r.problems) fmt::print(stderr, "process: warning: {}\n", p);
   if (!r.calibrated) {
-    std::fprintf(stderr,
-                 "twistmocap: calibration failed: no still N-pose followed by a still T-pose found in the data "
-                 "(docs/offline-pipeline.md)\n");
+    fmt::print(stderr,
+               "twistmocap: calibration failed: no still N-pose followed by a still T-pose found in the data "
+               "(docs/offline-pipeline.md)\n");
     return 1;
   }
-  for (const auto& p : r.calibration.problems) std::fprintf(stderr, "process: calibration: %s\n", p.c_str());
+  for (const auto& p : r.calibration.problems) fmt::print(stderr, "process: calibration: {}\n", p);
 
   io::write_text_file(o.out, csv);
   if (!o.quiet)
-    std::printf("processed %zu frames (%s input%s), calibration %s at t = %.3f s, facing %.1f deg -> %s\n",
-                frames, use_raw ? "raw" : "quaternion", use_raw ? (", filter " + o.filter).c_str() : "",
-                r.calibration.ok ? "ok" : "with problems", static_cast<double>(r.calibration_end_ns) * 1e-9,
-                r.calibration.facing_rad * 180.0 / 3.141592653589793, o.out.c_str());
+    fmt::print("processed {} frames ({} input{}), calibration {} at t = {:.3f} s, facing {:.1f} deg -> {}\n", frames,
+               use_raw ? "raw" : "quaternion", use_raw ? fmt::format(", filter {}", name(o.filter)) : "",
+               r.calibration.ok ? "ok" : "with problems", static_cast<double>(r.calibration_end_ns) * 1e-9,
+               r.calibration.facing_rad * kDegPerRad, o.out);
   return 0;
 }
 
@@ -173,16 +188,15 @@ void register_process(CLI::App& app, int& exit_code) {
   cmd->add_option("inputs", opt->inputs, "a recording directory, or raw/quaternion CSV files (and YAML files)")
       ->required();
   cmd->add_option("--out", opt->out, "skeleton CSV to write")->required();
-  cmd->add_option("--filter", opt->filter, "orientation filter for raw input: tian or madgwick")->capture_default_str();
-  cmd->add_option("--input", opt->input,
-                  "which stream to use: raw, quaternion, or auto (quaternions when present, else raw)")
+  enum_names(cmd->add_option("--filter", opt->filter, "orientation filter for raw input"), kFilterNames,
+             name(opt->filter));
+  enum_names(cmd->add_option("--input", opt->input,
+                             "which stream to use: raw, quaternion, or auto (quaternions when present, else raw)"),
+             kInputStreamNames, name_in(kInputStreamNames, opt->input));
+  add_subject_options(*cmd, opt->subject, SubjectDefaults::Recording);
+  cmd->add_option("--frame-rate-hz", opt->frame_rate_hz, "skeleton frame rate [Hz]")
+      ->check(CLI::Range(1.0, 1000.0))
       ->capture_default_str();
-  cmd->add_option("--body", opt->body, "body-model YAML (default: body.yaml beside the streams)")
-      ->check(CLI::ExistingFile);
-  cmd->add_option("--height", opt->height_m, "body height [m]: a scaled body model instead of body.yaml");
-  cmd->add_option("--sensors", opt->sensors, "sensor-map YAML (default: sensors.yaml beside the streams)")
-      ->check(CLI::ExistingFile);
-  cmd->add_option("--frame-rate-hz", opt->frame_rate_hz, "skeleton frame rate [Hz]")->capture_default_str();
   cmd->add_flag("--quiet,-q", opt->quiet, "no summary line and no progress");
   cmd->callback([opt, &exit_code]() { exit_code = run_process(*opt); });
 }

@@ -7,12 +7,16 @@
 #include <cstdio>
 #include <filesystem>
 #include <memory>
-#include <numbers>
 #include <string>
 #include <vector>
 
+#include <fmt/format.h>
+
+#include "cli_enums.hpp"
 #include "commands.hpp"
+#include "subject_options.hpp"
 #include "twistmocap/core/kinematics/anthropometry.hpp"
+#include "twistmocap/core/lie/units.hpp"
 #include "twistmocap/core/sim/imu_synthesis.hpp"
 #include "twistmocap/core/sim/noise_model.hpp"
 #include "twistmocap/core/pipeline/offline_pipeline.hpp"
@@ -30,21 +34,26 @@
 namespace twistmocap::cli {
 namespace {
 
-constexpr double kRad = std::numbers::pi / 180.0;
+/// Where quaternions.csv comes from.
+enum class QuaternionSource : std::uint8_t { Auto, Truth, Tian, Madgwick };
+constexpr std::array<EnumName<QuaternionSource>, 4> kQuaternionSourceNames{{
+    {"auto", QuaternionSource::Auto},
+    {"truth", QuaternionSource::Truth},
+    {name(FilterKind::Tian), QuaternionSource::Tian},
+    {name(FilterKind::Madgwick), QuaternionSource::Madgwick},
+}};
 
 struct SimulateOptions {
   std::string motion;
-  std::string placement = "tidy";
+  Placement placement = Placement::Tidy;
   std::string noise = "none";
   std::uint64_t seed = 1;
   std::string out;
   double rate_hz = 100.0;
-  double height_m = 1.75;
-  std::string body;
-  std::string sensors;
+  SubjectOptions subject;
   double facing_deg = 0.0;
   double quaternion_rate_hz = 40.0;
-  std::string quaternions = "auto";
+  QuaternionSource quaternions = QuaternionSource::Auto;
   bool soft_tissue = false;
   std::string bvh_mapping;
   double duration_s = -1.0;
@@ -61,11 +70,11 @@ struct TtyProgress {
     const int pct = static_cast<int>(f * 100.0);
     if (pct == last) return;
     last = pct;
-    std::fprintf(stderr, "\r%s: %3d%%", what, pct);
-    if (pct >= 100) std::fprintf(stderr, "\n");
+    fmt::print(stderr, "\r{}: {:3}%", what, pct);
+    if (pct >= 100) fmt::print(stderr, "\n");
   }
   void done() {
-    if (tty && last < 100) std::fprintf(stderr, "\r%s: 100%%\n", what);
+    if (tty && last < 100) fmt::print(stderr, "\r{}: 100%\n", what);
   }
 };
 
@@ -73,14 +82,12 @@ std::unique_ptr<MotionSource> make_motion(const SimulateOptions& o, const BodyMo
   const bool is_file = o.motion.ends_with(".bvh") || std::filesystem::exists(o.motion);
   if (!is_file) {
     BuiltinMotionParams p;
-    p.facing_rad = o.facing_deg * kRad;
+    p.facing_rad = o.facing_deg * kRadPerDeg;
     p.start_position_m = Eigen::Vector3d(0.0, 0.0, standing_root_height(model));
     auto m = make_builtin_motion(o.motion, p);
-    if (!m) {
-      std::string names;
-      for (auto n : builtin_motion_names()) names += (names.empty() ? "" : ", ") + std::string(n);
-      throw io::InputError("--motion", "unknown motion '" + o.motion + "' (built-in: " + names + "; or a .bvh file)");
-    }
+    if (!m)
+      throw io::InputError("--motion",
+                           "unknown motion '" + o.motion + "' (built-in: " + motion_names() + "; or a .bvh file)");
     return m;
   }
   const io::BvhClip clip = io::read_bvh(o.motion);
@@ -95,50 +102,44 @@ std::unique_ptr<MotionSource> make_motion(const SimulateOptions& o, const BodyMo
     mapping = *io::builtin_bvh_mapping(*dialect);
   }
   io::BvhMotionParams p;
-  p.facing_rad = o.facing_deg * kRad;
+  p.facing_rad = o.facing_deg * kRadPerDeg;
   return io::make_bvh_motion(clip, mapping, p);
+}
+
+// The onboard filter that makes quaternions.csv from the raw data (Tian or Madgwick).
+OfflinePipelineParams filter_params(QuaternionSource s) {
+  OfflinePipelineParams fp;
+  fp.filter = s == QuaternionSource::Madgwick ? FilterKind::Madgwick : FilterKind::Tian;
+  return fp;
 }
 
 int run_simulate(const SimulateOptions& o) {
   namespace fs = std::filesystem;
-  if (!(o.rate_hz > 0.0) || !(o.quaternion_rate_hz > 0.0) || !(o.height_m > 0.0))
-    throw io::InputError("simulate", "--rate-hz, --quaternion-rate-hz and --height must be > 0");
-  const auto noise = noise_profile(o.noise);
-  if (!noise) {
-    std::string names;
-    for (auto n : noise_profile_names()) names += (names.empty() ? "" : ", ") + std::string(n);
-    throw io::InputError("--noise", "unknown noise profile '" + o.noise + "' (known: " + names + ")");
-  }
-  if (o.placement != "tidy" && o.placement != "random")
-    throw io::InputError("--placement", "expected tidy or random, got '" + o.placement + "'");
-  std::string qsource = o.quaternions;
-  if (qsource == "auto") qsource = o.noise == "none" ? "truth" : "tian";
-  if (qsource != "truth" && qsource != "tian" && qsource != "madgwick")
-    throw io::InputError("--quaternions", "expected auto, truth, tian or madgwick, got '" + qsource + "'");
+  if (!(o.rate_hz > 0.0) || !(o.quaternion_rate_hz > 0.0))
+    throw io::InputError("simulate", "--rate-hz and --quaternion-rate-hz must be > 0");
+  const auto noise = noise_profile(o.noise);  // --noise is checked at parsing
+  QuaternionSource qsource = o.quaternions;
+  if (qsource == QuaternionSource::Auto) qsource = o.noise == "none" ? QuaternionSource::Truth : QuaternionSource::Tian;
 
   // Body model and its file.
   std::string body_text;
   BodyModel model;
-  if (!o.body.empty()) {
-    body_text = io::read_text_file(o.body);
-    model = io::parse_body_model(body_text, o.body);
+  if (!o.subject.body_file.empty()) {
+    body_text = io::read_text_file(o.subject.body_file);
+    model = io::parse_body_model(body_text, o.subject.body_file);
   } else {
-    model = make_body_model(o.height_m, {}, "simulated");
+    const double height_m = o.subject.height_m.value_or(SubjectOptions::kDefaultHeightM);
+    model = make_body_model(height_m, {}, "simulated");
     std::string h;
-    io::append_number(h, o.height_m);
+    io::append_number(h, height_m);
     body_text = "# body model of the simulated subject (docs/body-model.md)\nversion: 1\nsubject: simulated\nheight_m: " +
                 h + "\n";
   }
 
   // Sensor map: given, or one sensor per segment with ids 1–15 (config/sensors/full_body.yaml).
-  SensorMap map;
-  if (!o.sensors.empty()) {
-    map = io::load_sensor_map(o.sensors);
-  } else {
-    for (std::size_t s = 0; s < kSegmentCount; ++s) map.assign(static_cast<SensorId>(s + 1), static_cast<SegmentId>(s));
-  }
+  const SensorMap map = load_sensors(o.subject);
   PlacementParams pp;
-  pp.kind = o.placement == "random" ? Placement::Random : Placement::Tidy;
+  pp.kind = o.placement;
   pp.seed = o.seed;
   for (std::size_t s = 0; s < kSegmentCount; ++s)
     if (map.sensor_on(static_cast<SegmentId>(s))) pp.segments.push_back(static_cast<SegmentId>(s));
@@ -189,7 +190,7 @@ int run_simulate(const SimulateOptions& o) {
 
   // Quaternions at the publish rate: the truth, or the onboard filter run on the raw data.
   std::vector<QuaternionStream> quats(mounts.size());
-  if (qsource == "truth") {
+  if (qsource == QuaternionSource::Truth) {
     ImuSimParams tp = ip;
     tp.rate_hz = o.quaternion_rate_hz;
     tp.noise = *noise_profile("none");
@@ -200,8 +201,7 @@ int run_simulate(const SimulateOptions& o) {
       quats[i].earth_R_sensor = rec.sensors[i].earth_R_sensor;
     }
   } else {
-    OfflinePipelineParams fp;
-    fp.filter = qsource == "madgwick" ? FilterKind::Madgwick : FilterKind::Tian;
+    const OfflinePipelineParams fp = filter_params(qsource);
     for (std::size_t i = 0; i < mounts.size(); ++i)
       quats[i] = resample_stream(filter_stream(raw[i], fp), o.quaternion_rate_hz);
   }
@@ -237,13 +237,13 @@ int run_simulate(const SimulateOptions& o) {
   io::RecordingMeta meta;
   meta.motion = o.motion;
   meta.seed = o.seed;
-  meta.placement = o.placement;
+  meta.placement = std::string(name_in(kPlacementNames, o.placement));
   meta.noise = o.noise;
   meta.soft_tissue = o.soft_tissue;
   meta.mag_disturbance_uT = o.mag_disturbance_uT;
   meta.rate_hz = o.rate_hz;
   meta.quaternion_rate_hz = o.quaternion_rate_hz;
-  meta.quaternion_source = qsource;
+  meta.quaternion_source = std::string(name_in(kQuaternionSourceNames, qsource));
   meta.height_m = model.height_m;
   meta.facing_deg = o.facing_deg;
   meta.duration_s = duration;
@@ -251,9 +251,8 @@ int run_simulate(const SimulateOptions& o) {
   meta.phases = phases;
   io::write_text_file((dir / "meta.yaml").string(), io::format_recording_meta(meta));
   progress.done();
-  std::printf("simulated %s: %.1f s, %zu sensors, %s placement, noise %s, seed %llu -> %s\n", o.motion.c_str(),
-              duration, mounts.size(), o.placement.c_str(), o.noise.c_str(),
-              static_cast<unsigned long long>(o.seed), o.out.c_str());
+  fmt::print("simulated {}: {:.1f} s, {} sensors, {} placement, noise {}, seed {} -> {}\n", o.motion, duration,
+             mounts.size(), meta.placement, o.noise, o.seed, o.out);
   return 0;
 }
 
@@ -269,28 +268,25 @@ void register_simulate(CLI::App& app, int& exit_code) {
       "angles), DIR/body.yaml, DIR/sensors.yaml and DIR/meta.yaml (docs/file-formats.md).\n"
       "Deterministic for a seed.");
   cmd->add_option("--motion", opt->motion,
-                  "built-in motion (upper_limb, full_body, walking, still) or a .bvh file (CMU/Daz skeletons "
-                  "detected; others need --bvh-mapping)")
+                  "built-in motion (" + motion_names() +
+                      ") or a .bvh file (CMU/Daz skeletons detected; others need --bvh-mapping)")
       ->required();
-  cmd->add_option("--placement", opt->placement, "sensor mounts: tidy (documented) or random (any rotation)")
-      ->capture_default_str();
-  cmd->add_option("--noise", opt->noise, "noise profile: none, mpu9250, mpu9250_cal (docs/simulation.md)")
+  enum_names(cmd->add_option("--placement", opt->placement, "sensor mounts: tidy (documented) or random (any rotation)"),
+             kPlacementNames, name_in(kPlacementNames, opt->placement));
+  cmd->add_option("--noise", opt->noise, "noise profile (docs/simulation.md)")
+      ->check(CLI::IsMember(noise_names()))
       ->capture_default_str();
   cmd->add_option("--seed", opt->seed, "seed of noise and random placement")->capture_default_str();
   cmd->add_option("--out", opt->out, "output directory (created)")->required();
   cmd->add_option("--rate-hz", opt->rate_hz, "raw sampling rate [Hz]")->capture_default_str();
-  cmd->add_option("--height", opt->height_m, "body height [m] (body model scaled from it)")->capture_default_str();
-  cmd->add_option("--body", opt->body, "body-model YAML (docs/body-model.md) instead of --height")
-      ->check(CLI::ExistingFile);
-  cmd->add_option("--sensors", opt->sensors, "sensor-map YAML (default: 15 sensors, ids 1-15 in segment order)")
-      ->check(CLI::ExistingFile);
+  add_subject_options(*cmd, opt->subject);
   cmd->add_option("--facing-deg", opt->facing_deg, "subject's facing in the lab, about z [deg]")->capture_default_str();
   cmd->add_option("--quaternion-rate-hz", opt->quaternion_rate_hz, "rate of quaternions.csv and truth.csv [Hz]")
       ->capture_default_str();
-  cmd->add_option("--quaternions", opt->quaternions,
-                  "source of quaternions.csv: truth, tian or madgwick (onboard filter on the raw data); "
-                  "auto = truth for --noise none, else tian")
-      ->capture_default_str();
+  enum_names(cmd->add_option("--quaternions", opt->quaternions,
+                             "source of quaternions.csv: truth, tian or madgwick (onboard filter on the raw data); "
+                             "auto = truth for --noise none, else tian"),
+             kQuaternionSourceNames, name_in(kQuaternionSourceNames, opt->quaternions));
   cmd->add_flag("--soft-tissue", opt->soft_tissue, "add the soft-tissue artefact (imu_synthesis.hpp)");
   cmd->add_option("--bvh-mapping", opt->bvh_mapping, "BVH joint mapping: cmu, daz or a YAML file (docs/bvh.md)");
   cmd->add_option("--mag-disturbance-uT", opt->mag_disturbance_uT,
