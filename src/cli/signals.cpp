@@ -30,8 +30,8 @@ StopOnSignal::StopOnSignal(std::function<void()> on_signal, std::function<void()
         on_child_exit_();
         continue;
       }
+      std::lock_guard lock(mutex_);  // with set(): the callback runs once, before or after it is set
       received_ = true;
-      std::lock_guard lock(mutex_);
       if (on_signal_) on_signal_();
     }
   });

@@ -54,13 +54,14 @@ class Wakeup {
   }
   bool stop_requested() const { return stop_.load(); }
 
-  /// Waits until pred() holds (evaluated under the lock), a stop was requested or `deadline`;
-  /// returns pred()'s last value.
+  /// Waits until pred() holds (evaluated under the lock, once per wake-up), a stop was requested
+  /// or `deadline`; returns pred()'s last value.
   template <class Clock, class Duration, class Pred>
   bool wait_until(std::chrono::time_point<Clock, Duration> deadline, Pred pred) {
     std::unique_lock lock(mutex_);
-    cv_.wait_until(lock, deadline, [&] { return stop_.load() || pred(); });
-    return pred();
+    bool holds = false;
+    cv_.wait_until(lock, deadline, [&] { return (holds = pred()) || stop_.load(); });
+    return holds;
   }
   template <class Rep, class Period, class Pred>
   bool wait_for(std::chrono::duration<Rep, Period> timeout, Pred pred) {
