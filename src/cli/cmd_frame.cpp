@@ -97,7 +97,7 @@ const char* mark(Validity v) {
   return "?";
 }
 
-struct Options {
+struct FrameOptions {
   std::string pose = "npose";
   SubjectOptions subject;
   double facing_deg = 0.0;
@@ -106,7 +106,7 @@ struct Options {
   std::vector<std::string> corrupt;
 };
 
-int run(const Options& o) {
+int run_frame(const FrameOptions& o) {
   const auto poses = builtin_poses();
   const Pose& pose = poses.at(o.pose);
   const auto [model, sensors] = load_subject(o.subject);
@@ -201,7 +201,7 @@ void register_frame(CLI::App& app, int& exit_code) {
       "Compute and print one skeleton frame for a built-in pose: the pose's IMU readings are simulated "
       "(random mounts, exact calibration) and solved back into segment poses, joint positions and "
       "joint angles (ISB and inter-segment)");
-  auto o = std::make_shared<Options>();
+  auto o = std::make_shared<FrameOptions>();
   std::vector<std::string> pose_names, segment_names;
   for (const auto& [k, v] : builtin_poses()) pose_names.push_back(k);
   for (auto n : kSegmentNames) segment_names.emplace_back(n);
@@ -216,7 +216,7 @@ void register_frame(CLI::App& app, int& exit_code) {
       ->check(CLI::IsMember(segment_names));
   sub->add_option("--corrupt", o->corrupt, "Send a NaN quaternion for this segment (repeatable): it is flagged")
       ->check(CLI::IsMember(segment_names));
-  sub->callback([o, &exit_code] { exit_code = run(*o); });
+  sub->callback([o, &exit_code] { exit_code = run_frame(*o); });
 }
 
 }  // namespace twistmocap::cli
