@@ -38,6 +38,8 @@ find_package(Threads REQUIRED)
 enable_testing()
 
 add_subdirectory(src)
+include(cmake/install.cmake)  # install and export rules, twistmocap::* aliases
+include(cmake/cpack.cmake)    # cpack -G DEB
 add_subdirectory(examples)
 if(TWISTMOCAP_BUILD_TESTS)
   add_subdirectory(tests)

@@ -10,14 +10,14 @@
 #include <yaml-cpp/yaml.h>
 
 #include "twistmocap/core/kinematics/anthropometry.hpp"
+#include "twistmocap/core/lie/so3.hpp"
+#include "twistmocap/core/lie/units.hpp"
 #include "twistmocap/core/sim/protocols.hpp"
 #include "twistmocap/io/error.hpp"
 
 namespace twistmocap::io {
 
 namespace {
-
-constexpr double kDeg = 3.14159265358979323846 / 180.0;
 
 // ---- Tokenizer over lines ---------------------------------------------------------------
 
@@ -144,7 +144,7 @@ Eigen::Matrix3d axis_rotation(BvhChannel c, double deg) {
   const Eigen::Vector3d axis = c == BvhChannel::Xrotation ? Eigen::Vector3d::UnitX()
                                : c == BvhChannel::Yrotation ? Eigen::Vector3d::UnitY()
                                                             : Eigen::Vector3d::UnitZ();
-  return Eigen::AngleAxisd(deg * kDeg, axis).toRotationMatrix();
+  return Eigen::AngleAxisd(deg * kRadPerDeg, axis).toRotationMatrix();
 }
 
 }  // namespace
@@ -406,7 +406,7 @@ std::array<Eigen::Quaterniond, kSegmentCount> rest_offsets(const BvhClip& clip, 
     if (bone.norm() < 1e-9) continue;
     const Eigen::Vector3d d = bone.normalized();
     const Eigen::Quaterniond align = Eigen::Quaterniond::FromTwoVectors(reference_directions()[s], d);
-    out[s] = (Eigen::Quaterniond(Eigen::AngleAxisd(src->twist_deg * kDeg, d)) * align).normalized();
+    out[s] = (Eigen::Quaterniond(Eigen::AngleAxisd(src->twist_deg * kRadPerDeg, d)) * align).normalized();
   }
   return out;
 }
@@ -578,11 +578,6 @@ std::array<std::optional<double>, kSegmentCount> bvh_segment_lengths_m(const Bvh
 
 namespace {
 
-Eigen::Quaterniond qexp(const Eigen::Vector3d& phi) {
-  const double a = phi.norm();
-  return a < 1e-12 ? Eigen::Quaterniond::Identity() : Eigen::Quaterniond(Eigen::AngleAxisd(a, phi / a));
-}
-
 // Gaussian kernel with amplitude response exp(−(2πfσ)²/2) = 1/√2 at f = cutoff; the kernel is
 // truncated at ±3σ and renormalized at the clip ends. Rotations are averaged in the tangent
 // space of the frame being smoothed (exact for rotations about one axis).
@@ -611,8 +606,8 @@ std::vector<BodyState> lowpass(const std::vector<BodyState>& in, double dt, doub
         joint[j] += wi * rotation_vector(c.parent_R_child[j].conjugate() * s.parent_R_child[j]);
     }
     BodyState& o = out[static_cast<std::size_t>(k)];
-    for (std::size_t j = 0; j < kJointCount; ++j) o.parent_R_child[j] = (c.parent_R_child[j] * qexp(joint[j] / wsum)).normalized();
-    o.world_T_root = SE3((qr * qexp(root / wsum)).normalized().toRotationMatrix(), pos / wsum);
+    for (std::size_t j = 0; j < kJointCount; ++j) o.parent_R_child[j] = (c.parent_R_child[j] * quaternion_exp(joint[j] / wsum)).normalized();
+    o.world_T_root = SE3((qr * quaternion_exp(root / wsum)).normalized().toRotationMatrix(), pos / wsum);
   }
   return out;
 }

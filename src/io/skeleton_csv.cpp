@@ -6,6 +6,8 @@
 
 #include "twistmocap/core/angles/inter_segment_angles.hpp"
 #include "twistmocap/core/angles/joint_angles.hpp"
+#include "twistmocap/core/lie/so3.hpp"
+#include "twistmocap/core/lie/units.hpp"
 #include "twistmocap/io/csv.hpp"
 #include "twistmocap/io/error.hpp"
 
@@ -39,7 +41,29 @@ const std::vector<AngleColumn>& skeleton_angle_columns() {
   return cols;
 }
 
-std::string skeleton_csv_header() {
+SkeletonCsvRow skeleton_csv_row(const SkeletonFrame& f, bool calibration_phase) {
+  SkeletonCsvRow r;
+  r.t_ns = f.stamp_ns;
+  r.calibration_phase = calibration_phase;
+  for (std::size_t s = 0; s < kSegmentCount; ++s) {
+    r.segments[s].world_R_segment = Eigen::Quaterniond(f.segments[s].world_T_segment.rotation());
+    r.segments[s].world_p_segment = f.segments[s].world_T_segment.translation();
+    r.segments[s].validity = f.segments[s].validity;
+  }
+  r.joint_position = f.joint_position;
+  for (std::size_t j = 0; j < kJointCount; ++j) {
+    const IsbJointView v = isb_joint(f.isb, static_cast<JointId>(j));
+    r.joints[j].isb_deg = v.deg;
+    r.joints[j].gimbal_lock = v.gimbal_lock;
+    r.joints[j].angle_validity = f.angle_validity[j];
+    r.joints[j].twist_deg = axis_angle(f.parent_R_child[j]).theta * kDegPerRad;
+  }
+  for (std::size_t k = 0; k < kInterSegmentJoints.size(); ++k)
+    r.inter_segment_deg[k] = *inter_segment_angle(f.inter_segment, kInterSegmentJoints[k]);
+  return r;
+}
+
+std::string skeleton_csv_header(const SkeletonCsvColumns& columns) {
   // Appended piecewise: `h += "," + a + b` trips GCC 12's -Wrestrict false positive (PR 105329).
   std::string h = "t_ns,calibration_phase";
   const auto col = [&h](std::string_view a, std::string_view b) {
@@ -47,8 +71,14 @@ std::string skeleton_csv_header() {
     h.append(a);
     h.append(b);
   };
-  for (const auto s : kSegmentNames)
+  if (columns.stream)
+    for (const char* c : {"subject_id", "source_id", "frame_sequence", "first_sample_publish_stamp_ns",
+                          "fusion_publish_stamp_ns", "receive_ns", "latency_ns", "fusion_state"})
+      col(c, "");
+  for (const auto s : kSegmentNames) {
     for (const char* c : {"_qw", "_qx", "_qy", "_qz", "_x_m", "_y_m", "_z_m", "_validity"}) col(s, c);
+    if (columns.stream) col(s, "_stale");
+  }
   for (const auto j : kJointNames)
     for (const char* c : {"_x_m", "_y_m", "_z_m"}) col(j, c);
   const auto& cols = skeleton_angle_columns();
@@ -56,34 +86,56 @@ std::string skeleton_csv_header() {
     for (std::size_t c = 0; c < 3; ++c) col(cols[j * 3 + c].name, "");
     col(kJointNames[j], "_gimbal_lock");
     col(kJointNames[j], "_angle_validity");
+    if (columns.twist) col(kJointNames[j], "_twist_deg");
   }
   for (std::size_t k = 3 * kJointCount; k < cols.size(); ++k) col(cols[k].name, "");
   return h;
 }
 
-void append_skeleton_csv_row(std::string& out, const SkeletonFrame& f, bool calibration_phase) {
-  append_integer(out, f.stamp_ns);
-  out += calibration_phase ? ",1" : ",0";
-  for (const auto& s : f.segments) {
-    const Eigen::Quaterniond q(s.world_T_segment.rotation());
-    const Eigen::Vector3d& p = s.world_T_segment.translation();
-    for (double v : {q.w(), q.x(), q.y(), q.z(), p.x(), p.y(), p.z()}) (out += ',', append_number(out, v));
+void append_skeleton_csv_row(std::string& out, const SkeletonCsvRow& r, const SkeletonCsvColumns& columns) {
+  const auto number = [&out](double v) {
     out += ',';
-    append_integer(out, code(s.validity));
-  }
-  for (const auto& p : f.joint_position)
-    for (int k = 0; k < 3; ++k) (out += ',', append_number(out, p[k]));
-  for (std::size_t j = 0; j < kJointCount; ++j) {
-    const IsbJointView v = isb_joint(f.isb, static_cast<JointId>(j));
-    for (double d : v.deg) (out += ',', append_number(out, d));
-    out += v.gimbal_lock ? ",1," : ",0,";
-    append_integer(out, code(f.angle_validity[j]));
-  }
-  for (const JointId j : kInterSegmentJoints) {
+    append_number(out, v);
+  };
+  const auto integer = [&out](std::int64_t v) {
     out += ',';
-    append_number(out, *inter_segment_angle(f.inter_segment, j));
+    append_integer(out, v);
+  };
+  append_integer(out, r.t_ns);
+  out += r.calibration_phase ? ",1" : ",0";
+  if (columns.stream) {
+    const SkeletonCsvStream& st = r.stream;
+    integer(st.subject_id);
+    integer(st.source_id);
+    integer(static_cast<std::int64_t>(st.frame_sequence));
+    integer(st.first_sample_publish_stamp_ns);
+    integer(st.fusion_publish_stamp_ns);
+    integer(st.receive_ns);
+    integer(st.receive_ns - st.first_sample_publish_stamp_ns);
+    out += ',';
+    out += st.fusion_state;
   }
+  for (const auto& s : r.segments) {
+    const Eigen::Quaterniond& q = s.world_R_segment;
+    const Eigen::Vector3d& p = s.world_p_segment;
+    for (double v : {q.w(), q.x(), q.y(), q.z(), p.x(), p.y(), p.z()}) number(v);
+    integer(code(s.validity));
+    if (columns.stream) out += s.stale ? ",1" : ",0";
+  }
+  for (const auto& p : r.joint_position)
+    for (int k = 0; k < 3; ++k) number(p[k]);
+  for (const auto& j : r.joints) {
+    for (double d : j.isb_deg) number(d);
+    out += j.gimbal_lock ? ",1" : ",0";
+    integer(code(j.angle_validity));
+    if (columns.twist) number(j.twist_deg);
+  }
+  for (double d : r.inter_segment_deg) number(d);
   out += '\n';
+}
+
+void append_skeleton_csv_row(std::string& out, const SkeletonFrame& f, bool calibration_phase) {
+  append_skeleton_csv_row(out, skeleton_csv_row(f, calibration_phase));
 }
 
 std::string format_skeleton_csv(const std::vector<SkeletonFrame>& frames, std::int64_t calibration_end_ns) {

@@ -5,12 +5,13 @@
 #include <cmath>
 #include <cstdio>
 #include <fstream>
-#include <sstream>
 
 #include "twistmocap/core/angles/inter_segment_angles.hpp"
 #include "twistmocap/core/angles/joint_angles.hpp"
 #include "twistmocap/core/body/segment.hpp"
+#include "twistmocap/bus/eigen.hpp"
 #include "twistmocap/io/error.hpp"
+#include "twistmocap/io/skeleton_csv.hpp"
 
 namespace twistmocap::nodes {
 
@@ -25,79 +26,36 @@ const char* to_string(bus::FusionState s) {
   return "?";
 }
 
-std::string skeleton_csv_header() {
-  std::ostringstream h;
-  // t_ns, calibration_phase and the angle columns are named as in io/skeleton_csv.hpp, so
-  // `evaluate` can read a one-subject recording.
-  h << "t_ns,calibration_phase,subject_id,source_id,frame_sequence,first_sample_publish_stamp_ns,"
-       "fusion_publish_stamp_ns,receive_ns,latency_ns,fusion_state";
-  for (std::size_t j = 0; j < kJointCount; ++j) {
-    const auto jid = static_cast<JointId>(j);
-    const std::string n(name(jid));
-    const IsbJointView v = isb_joint(IsbAngles{}, jid);
-    for (int a = 0; a < 3; ++a) h << ',' << n << '_' << v.names[a] << "_deg";
-    h << ',' << n << "_gimbal_lock," << n << "_angle_validity," << n << "_twist_deg";
-    if (inter_segment_angle(InterSegmentAngles{}, jid)) h << ',' << n << "_inter_segment_deg";
-  }
-  for (std::size_t s = 0; s < kSegmentCount; ++s) {
-    const std::string n(name(static_cast<SegmentId>(s)));
-    for (const char* f : {"_qw", "_qx", "_qy", "_qz", "_x_m", "_y_m", "_z_m", "_valid", "_stale"}) h << ',' << n << f;
-  }
-  return h.str();
-}
+namespace {
 
-std::string skeleton_csv_row(const bus::Skeleton& k, std::int64_t receive_ns) {
-  std::string r;
-  r.reserve(4096);
-  char buf[64];
-  auto num = [&](double v) {
-    std::snprintf(buf, sizeof buf, ",%.6g", v);
-    r += buf;
-  };
-  auto integer = [&](long long v) {
-    std::snprintf(buf, sizeof buf, "%lld", v);
-    r += buf;
-  };
-  integer(k.frame_stamp_ns);
-  r += k.calibrated ? ",0," : ",1,";
-  integer(k.subject_id);
-  r += ',';
-  integer(k.source_id);
-  r += ',';
-  integer(static_cast<long long>(k.frame_sequence));
-  r += ',';
-  integer(k.first_sample_publish_stamp_ns);
-  r += ',';
-  integer(k.fusion_publish_stamp_ns);
-  r += ',';
-  integer(receive_ns);
-  r += ',';
-  integer(receive_ns - k.first_sample_publish_stamp_ns);
-  r += ',';
-  r += to_string(k.fusion_state);
-  for (std::size_t ji = 0; ji < kJointCount; ++ji) {
-    const auto& j = k.joints[ji];
-    num(j.isb_first_deg);
-    num(j.isb_second_deg);
-    num(j.isb_third_deg);
-    r += j.isb_gimbal_lock ? ",1" : ",0";
-    r += j.isb_valid ? ",0" : ",2";  // validity code: 0 measured/usable, 2 invalid
-    num(j.twist_angle_deg);
-    if (inter_segment_angle(InterSegmentAngles{}, static_cast<JointId>(ji))) num(j.inter_segment_deg);
+/// A received skeleton as a row of the skeleton CSV with the stream and twist columns
+/// (io/skeleton_csv.hpp). The message carries one validity flag per quantity: valid → 0
+/// (measured), not valid → 2 (invalid).
+io::SkeletonCsvRow csv_row(const bus::Skeleton& k, std::int64_t receive_ns) {
+  const auto validity = [](bool valid) { return valid ? Validity::Measured : Validity::Invalid; };
+  io::SkeletonCsvRow r;
+  r.t_ns = k.frame_stamp_ns;
+  r.calibration_phase = !k.calibrated;
+  r.stream = {k.subject_id, k.source_id, k.frame_sequence, k.first_sample_publish_stamp_ns,
+              k.fusion_publish_stamp_ns, receive_ns, to_string(k.fusion_state)};
+  for (std::size_t s = 0; s < kSegmentCount; ++s) {
+    const bus::SegmentPose& p = k.segments[s];
+    r.segments[s] = {bus::to_eigen(p.world_R_segment), bus::to_eigen(p.world_p_segment), validity(p.valid), p.stale};
   }
-  for (const auto& s : k.segments) {
-    num(s.world_R_segment.w);
-    num(s.world_R_segment.x);
-    num(s.world_R_segment.y);
-    num(s.world_R_segment.z);
-    num(s.world_p_segment.x);
-    num(s.world_p_segment.y);
-    num(s.world_p_segment.z);
-    r += s.valid ? ",1" : ",0";
-    r += s.stale ? ",1" : ",0";
+  for (std::size_t j = 0; j < kJointCount; ++j) {
+    const bus::JointState& js = k.joints[j];
+    r.joint_position[j] = bus::to_eigen(js.world_p_joint);
+    r.joints[j] = {{js.isb_first_deg, js.isb_second_deg, js.isb_third_deg}, js.isb_gimbal_lock,
+                   validity(js.isb_valid), js.twist_angle_deg};
   }
+  for (std::size_t i = 0; i < kInterSegmentJoints.size(); ++i)
+    r.inter_segment_deg[i] = k.joints[index(kInterSegmentJoints[i])].inter_segment_deg;
   return r;
 }
+
+constexpr io::SkeletonCsvColumns kRecordColumns{.stream = true, .twist = true};
+
+}  // namespace
 
 struct EchoNode::Impl {
   EchoNodeParams params;
@@ -222,7 +180,7 @@ EchoNode::EchoNode(bus::Participant& participant, EchoNodeParams params, std::os
   if (!I.params.record_csv.empty()) {
     I.csv = std::make_unique<std::ofstream>(I.params.record_csv);
     if (!*I.csv) throw io::InputError(I.params.record_csv, "cannot create the CSV file");
-    *I.csv << skeleton_csv_header() << '\n';
+    *I.csv << io::skeleton_csv_header(kRecordColumns) << '\n';
   }
   bus::ReaderOptions<bus::Skeleton> sk;
   sk.qos = I.params.reliable ? bus::QosProfile::SkeletonReliable : bus::QosProfile::SkeletonBestEffort;
@@ -299,6 +257,7 @@ EchoSummary EchoNode::run() {
   std::vector<Impl::Received> skeletons;
   std::vector<bus::Status> statuses;
   std::vector<bus::Calibration> calibrations;
+  std::string line;  // one CSV row, reused
   bool done = false;
   while (!done) {
     {
@@ -341,7 +300,11 @@ EchoSummary EchoNode::run() {
         s.stream.add(r.skeleton.frame_sequence, r.receive_ns, latency);
         s.last_skeleton = r.skeleton;
         ++I.summary.skeletons;
-        if (I.csv) *I.csv << skeleton_csv_row(r.skeleton, r.receive_ns) << '\n';
+        if (I.csv) {
+          line.clear();
+          io::append_skeleton_csv_row(line, csv_row(r.skeleton, r.receive_ns), kRecordColumns);
+          *I.csv << line;
+        }
       }
       if (I.params.count && I.summary.skeletons >= *I.params.count) {
         I.summary.stopped_by_count = true;

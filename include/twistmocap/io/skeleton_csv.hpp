@@ -1,29 +1,88 @@
 #pragma once
 // The skeleton stream as CSV (docs/file-formats.md): one line per frame with every segment's pose
-// and validity, the joint positions and both kinds of joint angles. `process` writes it as its
-// estimate and `simulate` as the ground truth (truth.csv), so `evaluate` reads one format.
+// and validity, the joint positions and both kinds of joint angles. One writer for every file of
+// this kind: `process` writes it as its estimate, `simulate` as the ground truth (truth.csv), and
+// `echo --record` as the recording of a live stream (with the optional column groups below), so
+// `evaluate` reads all of them.
 //
-// Columns, in this order:
+// Columns, in this order (optional groups in [ ]):
 //   t_ns, calibration_phase (1: frame lies in the calibration phase, 0 otherwise)
+//   [stream: subject_id, source_id, frame_sequence, first_sample_publish_stamp_ns,
+//            fusion_publish_stamp_ns, receive_ns, latency_ns, fusion_state]
 //   per segment s:  s_qw, s_qx, s_qy, s_qz (world_R_segment, order w,x,y,z), s_x_m, s_y_m, s_z_m
-//                   (segment origin = proximal joint centre, world frame), s_validity
+//                   (segment origin = proximal joint centre, world frame), s_validity [stream: s_stale]
 //   per joint j:    j_x_m, j_y_m, j_z_m (joint centre, world frame)
 //   per joint j:    j_<isb angle 1..3>_deg (isb_joint() names), j_gimbal_lock (0/1), j_angle_validity
+//                   [twist: j_twist_deg]
 //   per inter-segment joint j: j_inter_segment_deg
 // Validity codes: 0 measured, 1 inferred from parent, 2 invalid (skeleton_frame.hpp).
 
+#include <array>
 #include <cstdint>
 #include <string>
+#include <string_view>
 #include <vector>
 
+#include <Eigen/Geometry>
+
+#include "twistmocap/core/angles/inter_segment_angles.hpp"
 #include "twistmocap/core/body/segment.hpp"
 #include "twistmocap/core/frame/skeleton_frame.hpp"
 
 namespace twistmocap::io {
 
+/// The optional column groups; the offline files (process, truth.csv) have none.
+struct SkeletonCsvColumns {
+  /// The live-stream columns: who produced the frame, when it was published and received, the
+  /// fusion state, and per segment whether its sensor missed the frame (echo --record).
+  bool stream = false;
+  /// Per joint the angle of its rotation parent_R_child = exp(θ ω̂), θ ∈ [0°, 180°] (paper §III).
+  bool twist = false;
+};
+
+/// The fields of the stream group.
+struct SkeletonCsvStream {
+  std::uint32_t subject_id = 0;
+  std::uint32_t source_id = 0;
+  std::uint64_t frame_sequence = 0;
+  std::int64_t first_sample_publish_stamp_ns = 0;
+  std::int64_t fusion_publish_stamp_ns = 0;
+  std::int64_t receive_ns = 0;      ///< latency_ns = receive_ns − first_sample_publish_stamp_ns
+  std::string_view fusion_state;    ///< e.g. "tracking"; must outlive the row
+};
+
+/// One line of the file, in the file's own terms: filled from a SkeletonFrame
+/// (skeleton_csv_row below) or from a received Skeleton message (the echo node).
+struct SkeletonCsvRow {
+  struct Segment {
+    Eigen::Quaterniond world_R_segment = Eigen::Quaterniond::Identity();
+    Eigen::Vector3d world_p_segment = Eigen::Vector3d::Zero();
+    Validity validity = Validity::Invalid;
+    bool stale = false;  ///< stream group only
+  };
+  struct Joint {
+    std::array<double, 3> isb_deg{};  ///< in the joint's sequence order (isb_joint())
+    bool gimbal_lock = false;
+    Validity angle_validity = Validity::Invalid;
+    double twist_deg = 0.0;  ///< twist group only
+  };
+  std::int64_t t_ns = 0;
+  bool calibration_phase = false;
+  SkeletonCsvStream stream;  ///< stream group only
+  std::array<Segment, kSegmentCount> segments{};
+  std::array<Eigen::Vector3d, kJointCount> joint_position{};
+  std::array<Joint, kJointCount> joints{};
+  std::array<double, kInterSegmentJoints.size()> inter_segment_deg{};  ///< in kInterSegmentJoints order
+};
+
+/// The row of a solved frame (the stream fields stay empty).
+SkeletonCsvRow skeleton_csv_row(const SkeletonFrame& frame, bool calibration_phase);
+
 /// The header line (without newline).
-std::string skeleton_csv_header();
-/// Appends one frame as a line (with newline).
+std::string skeleton_csv_header(const SkeletonCsvColumns& columns = {});
+/// Appends one row as a line (with newline), with the columns of skeleton_csv_header(columns).
+void append_skeleton_csv_row(std::string& out, const SkeletonCsvRow& row, const SkeletonCsvColumns& columns = {});
+/// Appends one frame as a line of the offline file (no optional columns).
 void append_skeleton_csv_row(std::string& out, const SkeletonFrame& frame, bool calibration_phase);
 /// Header plus one line per frame; frames with stamp_ns ≤ calibration_end_ns get calibration_phase 1.
 std::string format_skeleton_csv(const std::vector<SkeletonFrame>& frames, std::int64_t calibration_end_ns);

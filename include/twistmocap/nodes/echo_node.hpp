@@ -4,7 +4,8 @@
 // end-to-end latency (receive time − the skeleton's first_sample_publish_stamp_ns, p50/p99 over
 // the last refresh period), fusion state, key joint angles (ISB knee/hip/elbow flexion and
 // shoulder elevation, both sides) and sensor health — and a summary at the end. Optionally
-// records every received skeleton to CSV.
+// records every received skeleton to CSV (the skeleton CSV of io/skeleton_csv.hpp with its
+// stream and twist columns).
 //
 // Threading: callbacks enqueue; run() (caller's thread or start()'s) draws and records.
 
@@ -85,9 +86,5 @@ void print_summary(std::ostream& out, const EchoSummary& summary);
 
 /// One-line text of a fusion state ("tracking", "degraded", …).
 const char* to_string(bus::FusionState s);
-
-/// CSV header and one row per skeleton (the --record format, docs/nodes.md).
-std::string skeleton_csv_header();
-std::string skeleton_csv_row(const bus::Skeleton& s, std::int64_t receive_ns);
 
 }  // namespace twistmocap::nodes

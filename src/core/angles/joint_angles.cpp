@@ -6,12 +6,10 @@
 
 #include "twistmocap/core/angles/cardan.hpp"
 #include "twistmocap/core/angles/isb.hpp"
+#include "twistmocap/core/lie/units.hpp"
 
 namespace twistmocap {
 namespace {
-
-constexpr double kDeg = 180.0 / std::numbers::pi;
-constexpr double kRad = std::numbers::pi / 180.0;
 
 /// (−π, π] for a ∈ (−2π, 2π].
 double wrap(double a) {
@@ -52,12 +50,12 @@ struct Triple {
 Triple zxy_angles(const Eigen::Quaterniond& q, Side side, const ZxySigns& s, const IsbParams& p) {
   const Eigen::Matrix3d R = isb_matrix(q, side);
   const CardanAngles g =
-      decompose(CardanSequence::ZXY, R, p.gimbal_lock_margin_deg * kRad, LockConvention::ThirdZero);
-  return {s.first * g.first * kDeg, s.second * g.second * kDeg, s.third * g.third * kDeg, g.gimbal_lock};
+      decompose(CardanSequence::ZXY, R, p.gimbal_lock_margin_deg * kRadPerDeg, LockConvention::ThirdZero);
+  return {s.first * g.first * kDegPerRad, s.second * g.second * kDegPerRad, s.third * g.third * kDegPerRad, g.gimbal_lock};
 }
 
 Eigen::Quaterniond zxy_rotation(double a_deg, double b_deg, double c_deg, Side side, const ZxySigns& s) {
-  const CardanAngles g{s.first * a_deg * kRad, s.second * b_deg * kRad, s.third * c_deg * kRad, false};
+  const CardanAngles g{s.first * a_deg * kRadPerDeg, s.second * b_deg * kRadPerDeg, s.third * c_deg * kRadPerDeg, false};
   return Eigen::Quaterniond(ours_relative_rotation(compose(CardanSequence::ZXY, g), side)).normalized();
 }
 
@@ -105,24 +103,24 @@ AnkleAngles ankle_angles(const Eigen::Quaterniond& q, Side side, const IsbParams
 ShoulderAngles shoulder_angles(const Eigen::Quaterniond& q, Side side, const IsbParams& p) {
   const Eigen::Matrix3d R = isb_matrix(q, side);
   const CardanAngles g =
-      decompose(CardanSequence::YXY, R, p.gimbal_lock_margin_deg * kRad, LockConvention::FirstZero);
+      decompose(CardanSequence::YXY, R, p.gimbal_lock_margin_deg * kRadPerDeg, LockConvention::FirstZero);
   ShoulderAngles out;
-  out.elevation_deg = g.second * kDeg;
+  out.elevation_deg = g.second * kDegPerRad;
   out.gimbal_lock = g.gimbal_lock;
   if (g.gimbal_lock) {
     // Plane of elevation undefined: 0 by convention; the whole turn about the long axis is
     // axial rotation. Both branches agree on it: R ≈ Ry(plane ± axial) Rx(0 | ∓180°).
     out.plane_of_elevation_deg = 0.0;
-    out.internal_rotation_deg = g.third * kDeg;
+    out.internal_rotation_deg = g.third * kDegPerRad;
   } else {
-    out.plane_of_elevation_deg = wrap(g.first + std::numbers::pi) * kDeg;
-    out.internal_rotation_deg = wrap(g.third + std::numbers::pi) * kDeg;
+    out.plane_of_elevation_deg = wrap(g.first + std::numbers::pi) * kDegPerRad;
+    out.internal_rotation_deg = wrap(g.third + std::numbers::pi) * kDegPerRad;
   }
   return out;
 }
 
 Eigen::Quaterniond isb_rotation(const ShoulderAngles& a, Side side) {
-  const CardanAngles g{a.plane_of_elevation_deg * kRad, -a.elevation_deg * kRad, a.internal_rotation_deg * kRad,
+  const CardanAngles g{a.plane_of_elevation_deg * kRadPerDeg, -a.elevation_deg * kRadPerDeg, a.internal_rotation_deg * kRadPerDeg,
                        false};
   const Eigen::Matrix3d R = compose(CardanSequence::YXY, g);
   return Eigen::Quaterniond(ours_relative_rotation(R, side)).normalized();

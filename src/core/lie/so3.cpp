@@ -50,6 +50,21 @@ Eigen::Vector3d rotation_vector(const Eigen::Quaterniond& q_in) {
   return (theta / s) * v;
 }
 
+Eigen::Quaterniond quaternion_exp(const Eigen::Vector3d& phi) {
+  const double theta2 = phi.squaredNorm();
+  const double theta = std::sqrt(theta2);
+  double c;  // cos(θ/2)
+  double s;  // sin(θ/2)/θ
+  if (theta < kSmallAngle) {
+    c = 1.0 - theta2 / 8.0 + theta2 * theta2 / 384.0;
+    s = 0.5 - theta2 / 48.0 + theta2 * theta2 / 3840.0;
+  } else {
+    c = std::cos(0.5 * theta);
+    s = std::sin(0.5 * theta) / theta;
+  }
+  return Eigen::Quaterniond(c, s * phi.x(), s * phi.y(), s * phi.z());
+}
+
 Eigen::Vector3d SO3::log() const { return rotation_vector(Eigen::Quaterniond(R_)); }
 
 AxisAngle axis_angle(const Eigen::Quaterniond& q_in) {

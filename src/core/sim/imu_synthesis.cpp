@@ -4,12 +4,9 @@
 #include <cmath>
 #include <stdexcept>
 
-#include "quat_util.hpp"
+#include "twistmocap/core/lie/so3.hpp"
 
 namespace twistmocap {
-
-using sim_detail::qexp;
-using sim_detail::qlog;
 
 namespace {
 
@@ -153,7 +150,7 @@ std::vector<ImuReading> ImuSimulator::step() {
         x = s.sta_x + d * s.sta_v + 0.5 * d * d * sta_a;
       }
       const Eigen::Quaterniond world_R_segment(ws.rotation());
-      const Eigen::Quaterniond tilt = sta.enabled ? qexp(x.cross(u_dir) / sta.lever_m) : Eigen::Quaterniond::Identity();
+      const Eigen::Quaterniond tilt = sta.enabled ? quaternion_exp(x.cross(u_dir) / sta.lever_m) : Eigen::Quaterniond::Identity();
       world_R_sensor = (world_R_segment * tilt * segment_R_sensor).normalized();
       p = ws * (m.offset_m + x);
     };
@@ -164,7 +161,7 @@ std::vector<ImuReading> ImuSimulator::step() {
     ImuReading& r = out[k];
     r.t_ns = static_cast<std::int64_t>(std::llround(t * 1e9));
     // Body-frame rate: R(c+h) = R(c−h) exp(2h ω) to O(h²).
-    const Eigen::Vector3d omega = qlog(R[0].conjugate() * R[2]) / (2.0 * h);
+    const Eigen::Vector3d omega = rotation_vector(R[0].conjugate() * R[2]) / (2.0 * h);
     const Eigen::Vector3d acc_world = (p[2] - 2.0 * p[1] + p[0]) / (h * h);
     const Eigen::Quaterniond sensor_R_world = R[3].conjugate();
     Eigen::Vector3d field = field_world;

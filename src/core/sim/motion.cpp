@@ -4,12 +4,9 @@
 #include <cmath>
 #include <stdexcept>
 
-#include "quat_util.hpp"
+#include "twistmocap/core/lie/so3.hpp"
 
 namespace twistmocap {
-
-using sim_detail::qexp;
-using sim_detail::qlog;
 
 BodyState BodyState::reference() {
   BodyState s;
@@ -49,9 +46,9 @@ struct CumulativeBasis {
 // R(u) = R₀ · exp(B̃₁ log(R₀⁻¹R₁)) · exp(B̃₂ log(R₁⁻¹R₂)) · exp(B̃₃ log(R₂⁻¹R₃)).
 Eigen::Quaterniond spline_rotation(const Eigen::Quaterniond (&q)[4], const CumulativeBasis& b) {
   Eigen::Quaterniond r = q[0];
-  r = r * qexp(b.b1 * qlog(q[0].conjugate() * q[1]));
-  r = r * qexp(b.b2 * qlog(q[1].conjugate() * q[2]));
-  r = r * qexp(b.b3 * qlog(q[2].conjugate() * q[3]));
+  r = r * quaternion_exp(b.b1 * rotation_vector(q[0].conjugate() * q[1]));
+  r = r * quaternion_exp(b.b2 * rotation_vector(q[1].conjugate() * q[2]));
+  r = r * quaternion_exp(b.b3 * rotation_vector(q[2].conjugate() * q[3]));
   return r.normalized();
 }
 

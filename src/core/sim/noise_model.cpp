@@ -2,10 +2,11 @@
 
 #include <cmath>
 
+#include "twistmocap/core/lie/units.hpp"
+
 namespace twistmocap {
 
 namespace {
-constexpr double kDeg = 3.14159265358979323846 / 180.0;
 constexpr double kG = 9.80665;  // standard gravity: datasheets give accelerometer figures in g
 }  // namespace
 
@@ -34,9 +35,9 @@ std::optional<NoiseProfile> noise_profile(std::string_view name) {
     // as calibrated away (turn-on σ 0).
     NoiseProfile p;
     p.name = std::string(name);
-    p.gyro.density = 0.01 * kDeg;
-    p.gyro.turn_on_sigma = Eigen::Vector3d::Constant(5.0 / 3.0 * kDeg);
-    p.gyro.bias_instability = 10.0 / 3600.0 * kDeg;
+    p.gyro.density = 0.01 * kRadPerDeg;
+    p.gyro.turn_on_sigma = Eigen::Vector3d::Constant(5.0 / 3.0 * kRadPerDeg);
+    p.gyro.bias_instability = 10.0 / 3600.0 * kRadPerDeg;
     p.acc.density = 300e-6 * kG;
     p.acc.turn_on_sigma = Eigen::Vector3d(60e-3 / 3.0, 60e-3 / 3.0, 80e-3 / 3.0) * kG;
     p.acc.bias_instability = 0.1e-3 * kG;
@@ -48,7 +49,7 @@ std::optional<NoiseProfile> noise_profile(std::string_view name) {
     if (name == "mpu9250_cal") {
       // The same part after the usual start-up calibration (gyro averaged at rest, accelerometer
       // six-position calibrated): residual turn-on biases 0.1 °/s and 5 mg (assumed).
-      p.gyro.turn_on_sigma = Eigen::Vector3d::Constant(0.1 * kDeg);
+      p.gyro.turn_on_sigma = Eigen::Vector3d::Constant(0.1 * kRadPerDeg);
       p.acc.turn_on_sigma = Eigen::Vector3d::Constant(5e-3 * kG);
       p.source += "; _cal: residual turn-on biases after start-up calibration 0.1 deg/s, 5 mg (assumed)";
     }

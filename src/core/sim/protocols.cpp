@@ -6,19 +6,18 @@
 #include <stdexcept>
 #include <string>
 
-#include "quat_util.hpp"
+#include "twistmocap/core/lie/units.hpp"
 
 namespace twistmocap {
-
-using sim_detail::kDeg;
-using sim_detail::rot_x;
-using sim_detail::rot_y;
-using sim_detail::rot_z;
 
 namespace {
 
 constexpr double kPi = 3.14159265358979323846;
 using Q = Eigen::Quaterniond;
+
+Q rot_x(double a) { return Q(Eigen::AngleAxisd(a, Eigen::Vector3d::UnitX())); }
+Q rot_y(double a) { return Q(Eigen::AngleAxisd(a, Eigen::Vector3d::UnitY())); }
+Q rot_z(double a) { return Q(Eigen::AngleAxisd(a, Eigen::Vector3d::UnitZ())); }
 
 // Anatomical rotations in our N-pose frame (x forward, y left, z up). Signs so that the
 // clinical positive direction is positive for both sides; see docs/simulation.md.
@@ -116,17 +115,17 @@ std::unique_ptr<MotionSource> upper_limb(const BuiltinMotionParams& p) {
   const double v = p.speed;
   // 1. Arm lifting up / falling back: right shoulder forward flexion to 110°, elbow relaxed 10°.
   JointRotations lift = n_pose_rotations();
-  set(lift, JointId::RightShoulder, shoulder_flexion(110 * kDeg));
-  set(lift, JointId::RightElbow, elbow_flexion(10 * kDeg));
+  set(lift, JointId::RightShoulder, shoulder_flexion(110 * kRadPerDeg));
+  set(lift, JointId::RightElbow, elbow_flexion(10 * kRadPerDeg));
   add_reps(keys, "arm_lift", lift, 2, 1.6, 0.3, 0.6, v);
   // 2. Arm swinging left–right: arm raised forward to horizontal, then swung in the horizontal
   //    plane 35° across the body and 45° outwards (shoulder–trunk angle stays ~90°).
   JointRotations forward = n_pose_rotations();
-  set(forward, JointId::RightShoulder, shoulder_flexion(90 * kDeg));
-  set(forward, JointId::RightElbow, elbow_flexion(10 * kDeg));
+  set(forward, JointId::RightShoulder, shoulder_flexion(90 * kRadPerDeg));
+  set(forward, JointId::RightElbow, elbow_flexion(10 * kRadPerDeg));
   JointRotations across = forward, out = forward;
-  set(across, JointId::RightShoulder, rot_z(35 * kDeg) * shoulder_flexion(90 * kDeg));
-  set(out, JointId::RightShoulder, rot_z(-45 * kDeg) * shoulder_flexion(90 * kDeg));
+  set(across, JointId::RightShoulder, rot_z(35 * kRadPerDeg) * shoulder_flexion(90 * kRadPerDeg));
+  set(out, JointId::RightShoulder, rot_z(-45 * kRadPerDeg) * shoulder_flexion(90 * kRadPerDeg));
   keys.push_back({"", 1.2 / v, 0.3 / v, forward, {}});
   for (int r = 0; r < 2; ++r) {
     keys.push_back({"arm_swing", 1.0 / v, 0.2 / v, across, {}});
@@ -136,7 +135,7 @@ std::unique_ptr<MotionSource> upper_limb(const BuiltinMotionParams& p) {
   keys.push_back({"", 1.2 / v, 0.6 / v, n_pose_rotations(), {}});
   // 3. Elbow flexion–extension to 130°.
   JointRotations elbow = n_pose_rotations();
-  set(elbow, JointId::RightElbow, elbow_flexion(130 * kDeg));
+  set(elbow, JointId::RightElbow, elbow_flexion(130 * kRadPerDeg));
   add_reps(keys, "elbow_flexion", elbow, 2, 1.5, 0.3, 0.6, v);
   keys.back().hold_s = 1.0;
   return std::make_unique<KeyframeMotion>(std::move(keys), p);
@@ -148,27 +147,27 @@ std::unique_ptr<MotionSource> full_body(const BuiltinMotionParams& p) {
   const double v = p.speed;
   // 1. Bilateral arm abduction to 100°, elbows relaxed 10°.
   JointRotations abd = n_pose_rotations();
-  set(abd, JointId::LeftShoulder, shoulder_abduction(Side::Left, 100 * kDeg));
-  set(abd, JointId::RightShoulder, shoulder_abduction(Side::Right, 100 * kDeg));
-  set(abd, JointId::LeftElbow, elbow_flexion(10 * kDeg));
-  set(abd, JointId::RightElbow, elbow_flexion(10 * kDeg));
+  set(abd, JointId::LeftShoulder, shoulder_abduction(Side::Left, 100 * kRadPerDeg));
+  set(abd, JointId::RightShoulder, shoulder_abduction(Side::Right, 100 * kRadPerDeg));
+  set(abd, JointId::LeftElbow, elbow_flexion(10 * kRadPerDeg));
+  set(abd, JointId::RightElbow, elbow_flexion(10 * kRadPerDeg));
   add_reps(keys, "arm_abduction", abd, 2, 1.8, 0.3, 0.6, v);
   // 2. Bilateral arm forward flexion to 100°.
   JointRotations flex = n_pose_rotations();
-  set(flex, JointId::LeftShoulder, shoulder_flexion(100 * kDeg));
-  set(flex, JointId::RightShoulder, shoulder_flexion(100 * kDeg));
-  set(flex, JointId::LeftElbow, elbow_flexion(10 * kDeg));
-  set(flex, JointId::RightElbow, elbow_flexion(10 * kDeg));
+  set(flex, JointId::LeftShoulder, shoulder_flexion(100 * kRadPerDeg));
+  set(flex, JointId::RightShoulder, shoulder_flexion(100 * kRadPerDeg));
+  set(flex, JointId::LeftElbow, elbow_flexion(10 * kRadPerDeg));
+  set(flex, JointId::RightElbow, elbow_flexion(10 * kRadPerDeg));
   add_reps(keys, "arm_flexion", flex, 2, 1.8, 0.3, 0.6, v);
   // 3. Standing leg lifts: hip flexion 70°, knee flexion 85°, ankle plantarflexion 10°;
   //    right, left, right, left; slight trunk lean back for balance.
   for (int r = 0; r < 2; ++r) {
     for (const bool right : {true, false}) {
       JointRotations leg = n_pose_rotations();
-      set(leg, right ? JointId::RightHip : JointId::LeftHip, hip_flexion(70 * kDeg));
-      set(leg, right ? JointId::RightKnee : JointId::LeftKnee, knee_flexion(85 * kDeg));
-      set(leg, right ? JointId::RightAnkle : JointId::LeftAnkle, ankle_dorsiflexion(-10 * kDeg));
-      set(leg, JointId::Waist, trunk_flexion(-4 * kDeg));
+      set(leg, right ? JointId::RightHip : JointId::LeftHip, hip_flexion(70 * kRadPerDeg));
+      set(leg, right ? JointId::RightKnee : JointId::LeftKnee, knee_flexion(85 * kRadPerDeg));
+      set(leg, right ? JointId::RightAnkle : JointId::LeftAnkle, ankle_dorsiflexion(-10 * kRadPerDeg));
+      set(leg, JointId::Waist, trunk_flexion(-4 * kRadPerDeg));
       keys.push_back({"leg_lift", 1.6 / v, 0.5 / v, leg, {}});
       keys.push_back({"leg_lift", 1.6 / v, 0.6 / v, n_pose_rotations(), {}});
     }
@@ -245,21 +244,21 @@ class WalkingMotion final : public MotionSource {
       const double hip = 10.0 + 20.0 * std::cos(2 * kPi * cc);
       const double knee = 5.0 + 15.0 * bump(cc, 0.15, 12.0) + 55.0 * bump(cc, 0.72, 4.0);
       const double ankle = 2.0 - 8.0 * bump(cc, 0.06, 15.0) + 10.0 * bump(cc, 0.45, 8.0) - 22.0 * bump(cc, 0.64, 12.0);
-      set(b.parent_R_child, left ? JointId::LeftHip : JointId::RightHip, hip_flexion(A * hip * kDeg));
-      set(b.parent_R_child, left ? JointId::LeftKnee : JointId::RightKnee, knee_flexion(A * knee * kDeg));
-      set(b.parent_R_child, left ? JointId::LeftAnkle : JointId::RightAnkle, ankle_dorsiflexion(A * ankle * kDeg));
+      set(b.parent_R_child, left ? JointId::LeftHip : JointId::RightHip, hip_flexion(A * hip * kRadPerDeg));
+      set(b.parent_R_child, left ? JointId::LeftKnee : JointId::RightKnee, knee_flexion(A * knee * kRadPerDeg));
+      set(b.parent_R_child, left ? JointId::LeftAnkle : JointId::RightAnkle, ankle_dorsiflexion(A * ankle * kRadPerDeg));
       // Arms swing against the same-side leg.
       const double shoulder = -15.0 * std::cos(2 * kPi * cc);
       const double elbow = 20.0 - 10.0 * std::cos(2 * kPi * cc);
-      set(b.parent_R_child, left ? JointId::LeftShoulder : JointId::RightShoulder, shoulder_flexion(A * shoulder * kDeg));
-      set(b.parent_R_child, left ? JointId::LeftElbow : JointId::RightElbow, elbow_flexion(A * elbow * kDeg));
+      set(b.parent_R_child, left ? JointId::LeftShoulder : JointId::RightShoulder, shoulder_flexion(A * shoulder * kRadPerDeg));
+      set(b.parent_R_child, left ? JointId::LeftElbow : JointId::RightElbow, elbow_flexion(A * elbow * kRadPerDeg));
     }
     // Pelvis: rotation (left side forward at left heel strike), obliquity, and the trunk's
     // counter-rotation.
     const double yaw = -4.0 * std::cos(2 * kPi * c);
     const double roll = 3.0 * std::sin(2 * kPi * c);
-    set(b.parent_R_child, JointId::Waist, rot_z(-0.7 * A * yaw * kDeg));
-    const Q subject_R_root = rot_z(A * yaw * kDeg) * rot_x(A * roll * kDeg);
+    set(b.parent_R_child, JointId::Waist, rot_z(-0.7 * A * yaw * kRadPerDeg));
+    const Q subject_R_root = rot_z(A * yaw * kRadPerDeg) * rot_x(A * roll * kRadPerDeg);
     const double dz = -0.02 * A * std::cos(4 * kPi * c);
     const Q world_R_subject = rot_z(p_.facing_rad);
     const Eigen::Vector3d p = p_.start_position_m + world_R_subject * Eigen::Vector3d(speed_ * dist, 0.0, dz);
@@ -283,8 +282,8 @@ JointRotations n_pose_rotations() {
 
 JointRotations t_pose_rotations() {
   JointRotations r = n_pose_rotations();
-  set(r, JointId::LeftShoulder, shoulder_abduction(Side::Left, 90 * kDeg));
-  set(r, JointId::RightShoulder, shoulder_abduction(Side::Right, 90 * kDeg));
+  set(r, JointId::LeftShoulder, shoulder_abduction(Side::Left, 90 * kRadPerDeg));
+  set(r, JointId::RightShoulder, shoulder_abduction(Side::Right, 90 * kRadPerDeg));
   return r;
 }
 

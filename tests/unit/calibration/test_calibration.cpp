@@ -12,15 +12,15 @@
 #include <random>
 
 #include "twistmocap/core/calibration/calibrator.hpp"
+#include "twistmocap/core/lie/units.hpp"
 
 using namespace twistmocap;
 
 namespace {
 
-constexpr double kDeg = std::numbers::pi / 180.0;
 
 double angle_deg(const Eigen::Quaterniond& a, const Eigen::Quaterniond& b) {
-  return a.angularDistance(b) / kDeg;
+  return a.angularDistance(b) * kDegPerRad;
 }
 
 Eigen::Quaterniond yaw(double a) { return Eigen::Quaterniond(Eigen::AngleAxisd(a, Eigen::Vector3d::UnitZ())); }
@@ -142,7 +142,7 @@ TEST(QuaternionAverage, SymmetricPerturbationsAverageToCentreWhateverTheSigns) {
     std::vector<Eigen::Quaterniond> s;
     double biggest = 0.0;
     for (int k = 0; k < 10; ++k) {
-      const Eigen::Quaterniond d = small_rotation(rng, 2 * kDeg);
+      const Eigen::Quaterniond d = small_rotation(rng, 2 * kRadPerDeg);
       biggest = std::max(biggest, d.angularDistance(Eigen::Quaterniond::Identity()));
       Eigen::Quaterniond a = centre * d, b = centre * d.conjugate();
       if (k % 3 == 0) a.coeffs() = -a.coeffs();
@@ -210,7 +210,7 @@ TEST(Calibrate, NoisyWindowsGiveSmallError) {
   double worst = 0.0, worst_facing = 0.0;
   for (int trial = 0; trial < 10; ++trial) {
     const Truth t(rng, any_yaw(rng));
-    const double sigma = 0.3 * kDeg;  // per axis, per sample: a good 9-D filter at rest
+    const double sigma = 0.3 * kRadPerDeg;  // per axis, per sample: a good 9-D filter at rest
     const CalibrationReport r =
         calibrate(t.map, t.window(CalibrationPose::NPose, rng, sigma), t.window(CalibrationPose::TPose, rng, sigma));
     ASSERT_TRUE(r.ok) << (r.problems.empty() ? "" : r.problems.front());
@@ -218,8 +218,8 @@ TEST(Calibrate, NoisyWindowsGiveSmallError) {
     worst = std::max(worst, worst_recovery_deg(t, r.calibration, rng));
   }
   std::printf("noise 0.3 deg/axis, 40 samples/window, 10 subjects: worst facing error %.4f deg, "
-              "worst segment orientation error %.4f deg\n", worst_facing / kDeg, worst);
-  EXPECT_LT(worst_facing / kDeg, 0.2);
+              "worst segment orientation error %.4f deg\n", worst_facing * kDegPerRad, worst);
+  EXPECT_LT(worst_facing * kDegPerRad, 0.2);
   EXPECT_LT(worst, 0.3);
   EXPECT_GT(worst, 1e-4);  // the noise did reach the estimate (the test is not vacuous)
 }
@@ -227,7 +227,7 @@ TEST(Calibrate, NoisyWindowsGiveSmallError) {
 TEST(Calibrate, TrunkTurnBetweenPosesIsCompensated) {
   std::mt19937 rng(11);
   const Truth t(rng, 1.2);
-  const double turn = 15 * kDeg;
+  const double turn = 15 * kRadPerDeg;
   const StaticWindow a = t.window(CalibrationPose::NPose, rng);
   const StaticWindow b = t.window(CalibrationPose::TPose, rng, 0.0, turn);
   const CalibrationReport r = calibrate(t.map, a, b);
@@ -252,7 +252,7 @@ TEST(Calibrate, SinglePoseWithGivenFacing) {
 
   // One static pose cannot tell the facing (DESIGN §5): a wrong facing fits the calibration
   // pose itself perfectly, and only later poses reveal it.
-  const CalibrationReport wrong = calibrate_with_facing(t.map, w, t.facing + 20 * kDeg);
+  const CalibrationReport wrong = calibrate_with_facing(t.map, w, t.facing + 20 * kRadPerDeg);
   ASSERT_TRUE(wrong.ok);
   for (std::size_t i = 0; i < kSegmentCount; ++i) {
     const auto s = static_cast<SegmentId>(i);
@@ -286,13 +286,13 @@ TEST(Calibrate, NotStillSensorIsReportedOthersCalibrated) {
   for (auto* w : {&a, &b}) {
     auto& v = w->earth_R_sensor[shank];
     for (std::size_t k = 0; k < v.size(); ++k)
-      v[k] = v[k] * Eigen::Quaterniond(Eigen::AngleAxisd(10 * kDeg * std::sin(0.3 * k), Eigen::Vector3d::UnitY()));
+      v[k] = v[k] * Eigen::Quaterniond(Eigen::AngleAxisd(10 * kRadPerDeg * std::sin(0.3 * k), Eigen::Vector3d::UnitY()));
   }
   const CalibrationReport r = calibrate(t.map, a, b);
   EXPECT_FALSE(r.ok);
   EXPECT_TRUE(r.facing_resolved);
   EXPECT_EQ(r.segments[index(SegmentId::LeftShank)].status, SegmentCalibrationStatus::NotStill);
-  EXPECT_GT(r.segments[index(SegmentId::LeftShank)].first.spread_rad, 8 * kDeg);
+  EXPECT_GT(r.segments[index(SegmentId::LeftShank)].first.spread_rad, 8 * kRadPerDeg);
   EXPECT_FALSE(r.calibration.segments[index(SegmentId::LeftShank)]);
   EXPECT_TRUE(mentions(r, "left_shank", "not still"));
   EXPECT_EQ(calibrated_count(r), kSegmentCount - 1);
@@ -510,7 +510,7 @@ TEST(RezeroHeading, TrunkHeadingBecomesPlusX) {
   const CalibrationReport r = calibrate(t.map, t.window(CalibrationPose::NPose, rng), t.window(CalibrationPose::TPose, rng));
   ASSERT_TRUE(r.ok);
   // The subject turns 70° left and leans a little; re-zero from the torso sensor.
-  const Eigen::Quaterniond turned = yaw(70 * kDeg);
+  const Eigen::Quaterniond turned = yaw(70 * kRadPerDeg);
   const Eigen::Quaterniond torso_now = turned * Eigen::Quaterniond(Eigen::AngleAxisd(0.1, Eigen::Vector3d::UnitY()));
   const auto z = rezero_heading(r.calibration, SegmentId::Torso, t.earth_R_sensor(SegmentId::Torso, torso_now));
   ASSERT_TRUE(z.has_value());
@@ -573,7 +573,7 @@ TEST(Calibrator, FindsNThenTWindowsInAStream) {
   std::mt19937 rng(53);
   const Truth t(rng, -1.9);
   Calibrator c(t.map, CalibrationProcedure{});
-  Stream st{t, rng, 0.2 * kDeg};
+  Stream st{t, rng, 0.2 * kRadPerDeg};
   using P = CalibrationPose;
   st.run(c, 0.5, [&](SegmentId s, double u) { return between(P::TPose, P::NPose, s, u); });  // getting into pose
   EXPECT_EQ(c.phase(), CalibratorState::Phase::WaitingFirst);
@@ -587,7 +587,7 @@ TEST(Calibrator, FindsNThenTWindowsInAStream) {
   ASSERT_TRUE(c.result().has_value());
   const CalibrationReport& r = *c.result();
   ASSERT_TRUE(r.ok) << (r.problems.empty() ? "" : r.problems.front());
-  EXPECT_NEAR(r.facing_rad, t.facing, 0.3 * kDeg);
+  EXPECT_NEAR(r.facing_rad, t.facing, 0.3 * kRadPerDeg);
   EXPECT_LT(worst_recovery_deg(t, r.calibration, rng), 0.3);
   EXPECT_GE(r.segments[0].first.used, 39u);
 
@@ -642,7 +642,7 @@ TEST(Calibrator, KeepsWaitingWhileTheSubjectMovesOrStaysInTheFirstPose) {
   Stream st{t, rng};
   // Continuous sway of the whole body ±8° at 0.5 Hz: never still.
   st.run(c, 4.0, [&](SegmentId, double u) {
-    return Eigen::Quaterniond(Eigen::AngleAxisd(8 * kDeg * std::sin(2 * std::numbers::pi * 2 * u), Eigen::Vector3d::UnitY()));
+    return Eigen::Quaterniond(Eigen::AngleAxisd(8 * kRadPerDeg * std::sin(2 * std::numbers::pi * 2 * u), Eigen::Vector3d::UnitY()));
   });
   EXPECT_EQ(c.phase(), CalibratorState::Phase::WaitingFirst);
   st.run(c, 2.0, [&](SegmentId s, double) { return ref(CalibrationPose::NPose, s); });

@@ -11,18 +11,18 @@
 #include "twistmocap/core/sim/protocols.hpp"
 #include "twistmocap/io/bvh.hpp"
 #include "twistmocap/io/error.hpp"
+#include "twistmocap/core/lie/units.hpp"
 
 using namespace twistmocap;
 using namespace twistmocap::io;
 
 namespace {
 constexpr double kPi = 3.14159265358979323846;
-constexpr double kDeg = kPi / 180.0;
 
 const std::string kData = TWISTMOCAP_TEST_DATA "/mocap/";
 const std::string kConfig = TWISTMOCAP_TEST_DATA "/../../config/bvh/";
 
-Eigen::Matrix3d R(const Eigen::Vector3d& axis, double deg) { return Eigen::AngleAxisd(deg * kDeg, axis).toRotationMatrix(); }
+Eigen::Matrix3d R(const Eigen::Vector3d& axis, double deg) { return Eigen::AngleAxisd(deg * kRadPerDeg, axis).toRotationMatrix(); }
 const Eigen::Vector3d X = Eigen::Vector3d::UnitX(), Y = Eigen::Vector3d::UnitY(), Z = Eigen::Vector3d::UnitZ();
 
 // Root with a ZXY rotation order, a child with YXZ, an End Site.
@@ -206,8 +206,8 @@ TEST(BvhMapping, AtTheRestPoseSegmentsPointAlongTheBvhBones) {
     // Y-up became z-up: the rest pelvis is upright, facing +x.
     EXPECT_LT(angle_of(w[0]), 1e-12);
     // CMU and Daz rest poses are T-poses: the left upper arm points left (+y), within 15°.
-    EXPECT_GT((w[index(SegmentId::LeftUpperArm)] * Eigen::Vector3d(0, 0, -1)).y(), std::cos(15 * kDeg)) << dialect;
-    EXPECT_LT((w[index(SegmentId::RightUpperArm)] * Eigen::Vector3d(0, 0, -1)).y(), -std::cos(15 * kDeg)) << dialect;
+    EXPECT_GT((w[index(SegmentId::LeftUpperArm)] * Eigen::Vector3d(0, 0, -1)).y(), std::cos(15 * kRadPerDeg)) << dialect;
+    EXPECT_LT((w[index(SegmentId::RightUpperArm)] * Eigen::Vector3d(0, 0, -1)).y(), -std::cos(15 * kRadPerDeg)) << dialect;
   }
 }
 
@@ -220,7 +220,7 @@ TEST(BvhMapping, KnownElbowAndKneeAnglesComeThroughExactly) {
   const BvhClip elbow = with_values(base, {{"LeftForeArm", {BvhChannel::Yrotation, -90.0}}});
   const BodyState s0 = bvh_body_state(with_values(base, {}), m, 0);
   const BodyState s = bvh_body_state(elbow, m, 0);
-  const Eigen::Quaterniond expect(Eigen::AngleAxisd(-90 * kDeg, Eigen::Vector3d::UnitY()));
+  const Eigen::Quaterniond expect(Eigen::AngleAxisd(-90 * kRadPerDeg, Eigen::Vector3d::UnitY()));
   EXPECT_LT(s.parent_R_child[index(JointId::LeftElbow)].angularDistance(expect), 1e-9);
   for (std::size_t j = 0; j < kJointCount; ++j)
     if (j != index(JointId::LeftElbow)) {
@@ -228,7 +228,7 @@ TEST(BvhMapping, KnownElbowAndKneeAnglesComeThroughExactly) {
     }
   const auto w = bvh_segment_orientations(elbow, m, 0);
   const Eigen::Vector3d forearm = w[index(SegmentId::LeftForearm)] * Eigen::Vector3d(0, 0, -1);
-  EXPECT_GT(forearm.x(), std::cos(2 * kDeg));  // the rest forearm is horizontal, ~along the arm
+  EXPECT_GT(forearm.x(), std::cos(2 * kRadPerDeg));  // the rest forearm is horizontal, ~along the arm
 
   // Daz skeleton: the knee (lShin) bent 60° about the lateral BVH X axis is a 60° rotation of
   // the shank relative to the thigh about our lateral (y) axis.
@@ -239,10 +239,10 @@ TEST(BvhMapping, KnownElbowAndKneeAnglesComeThroughExactly) {
   const BodyState k = bvh_body_state(knee, d, 0);
   const Eigen::Quaterniond rel = k0.parent_R_child[index(JointId::LeftKnee)].conjugate() * k.parent_R_child[index(JointId::LeftKnee)];
   const AxisAngle aa = axis_angle(rel);
-  EXPECT_NEAR(aa.theta / kDeg, 60.0, 1e-9);
+  EXPECT_NEAR(aa.theta * kDegPerRad, 60.0, 1e-9);
   // About the shank's lateral axis: in the segment frame that is ±y up to the rest offset
   // (the Daz thigh and shank are nearly vertical at rest).
-  EXPECT_GT(std::abs(aa.axis.y()), std::cos(10 * kDeg));
+  EXPECT_GT(std::abs(aa.axis.y()), std::cos(10 * kRadPerDeg));
   // Flexion (shank back): BVH +X rotation of a Y-down bone moves it toward +Z (forward)?
   // Rx(+60)·(0,−1,0) = (0, −cos, −sin): backwards, i.e. knee flexion; ours: Ry(+θ).
   EXPECT_GT(aa.axis.y(), 0.0);
@@ -278,12 +278,12 @@ TEST(BvhMotion, RealClipsGivePlausibleMotion) {
       z_min = std::min(z_min, s.world_T_root.translation().z());
       z_max = std::max(z_max, s.world_T_root.translation().z());
     }
-    std::cout << dialect << ": knee " << knee_min / kDeg << " … " << knee_max / kDeg << " deg, root z " << z_min << " … " << z_max << " m\n";
-    EXPECT_GT(knee_max / kDeg, 40.0) << dialect;   // jumping / kicking bend the knees
-    EXPECT_LT(knee_max / kDeg, 150.0) << dialect;
+    std::cout << dialect << ": knee " << knee_min * kDegPerRad << " … " << knee_max * kDegPerRad << " deg, root z " << z_min << " … " << z_max << " m\n";
+    EXPECT_GT(knee_max * kDegPerRad, 40.0) << dialect;   // jumping / kicking bend the knees
+    EXPECT_LT(knee_max * kDegPerRad, 150.0) << dialect;
     // … and extend them again (the kick's knees stay ≥ 25° flexed in the file's own channels).
-    EXPECT_LT(knee_min / kDeg, 40.0) << dialect;
-    EXPECT_GT((knee_max - knee_min) / kDeg, 30.0) << dialect;
+    EXPECT_LT(knee_min * kDegPerRad, 40.0) << dialect;
+    EXPECT_GT((knee_max - knee_min) * kDegPerRad, 30.0) << dialect;
     EXPECT_GT(z_min, 0.4) << dialect;
     EXPECT_LT(z_max, 1.3) << dialect;
     // Calibration poses come first, still and exactly N / T.
@@ -333,8 +333,8 @@ TEST(BvhMapping, CmuFrameZeroIsTheAddedTPose) {
   EXPECT_EQ(m.skip_frames, 1u);
   const auto w = bvh_segment_orientations(clip, m, 0);
   const Eigen::Vector3d down(0, 0, -1);
-  EXPECT_GT((w[index(SegmentId::LeftUpperArm)] * down).y(), std::cos(15 * kDeg));
-  EXPECT_LT((w[index(SegmentId::RightUpperArm)] * down).y(), -std::cos(15 * kDeg));
+  EXPECT_GT((w[index(SegmentId::LeftUpperArm)] * down).y(), std::cos(15 * kRadPerDeg));
+  EXPECT_LT((w[index(SegmentId::RightUpperArm)] * down).y(), -std::cos(15 * kRadPerDeg));
   for (SegmentId s : {SegmentId::LeftThigh, SegmentId::RightThigh, SegmentId::LeftShank, SegmentId::RightShank})
-    EXPECT_LT((w[index(s)] * down).z(), -std::cos(10 * kDeg)) << name(s);  // legs straight down
+    EXPECT_LT((w[index(s)] * down).z(), -std::cos(10 * kRadPerDeg)) << name(s);  // legs straight down
 }

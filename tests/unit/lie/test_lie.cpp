@@ -353,6 +353,32 @@ TEST(QuaternionAxisAngle, NonUnitInputIsNormalized) {
   EXPECT_LT((SO3::from_quaternion(scaled).matrix() - q.toRotationMatrix()).norm(), 1e-14);
 }
 
+TEST(QuaternionExp, MatchesAngleAxisAndInvertsRotationVector) {
+  std::mt19937 rng(17);
+  std::uniform_real_distribution<double> angle(0.0, kPi);
+  for (int i = 0; i < 200; ++i) {
+    const Eigen::Vector3d axis = random_unit(rng);
+    const double theta = angle(rng);
+    const Eigen::Quaterniond q = quaternion_exp(theta * axis);
+    EXPECT_NEAR(q.norm(), 1.0, 1e-15);
+    EXPECT_TRUE(same_rotation(q, Eigen::Quaterniond(Eigen::AngleAxisd(theta, axis)), 1e-14)) << theta;
+    EXPECT_GE(q.w(), -1e-15);  // θ ≤ π: the w ≥ 0 hemisphere, as rotation_vector returns
+    EXPECT_LT((rotation_vector(q) - theta * axis).norm(), 1e-13) << theta;
+    EXPECT_LT((quaternion_exp(theta * axis).toRotationMatrix() - SO3::exp(theta * axis).matrix()).norm(), 1e-14);
+  }
+}
+
+TEST(QuaternionExp, SmallAngleSeriesIsContinuousAndExact) {
+  const Eigen::Vector3d axis = Eigen::Vector3d(0.2, -0.7, 0.4).normalized();
+  // Across the series threshold: both branches agree with AngleAxis (computed independently).
+  for (const double theta : {kSmallAngle * (1 - 1e-9), kSmallAngle * (1 + 1e-9), 1e-6, 1e-9, 1e-200}) {
+    const Eigen::Quaterniond q = quaternion_exp(theta * axis);
+    EXPECT_NEAR(q.w(), std::cos(theta / 2), 2e-16) << theta;
+    EXPECT_LE((q.vec() - std::sin(theta / 2) * axis).norm(), 1e-15 * theta) << theta;
+  }
+  EXPECT_EQ(quaternion_exp(Eigen::Vector3d::Zero()).coeffs(), Eigen::Quaterniond::Identity().coeffs());
+}
+
 // ---- SE(3) specifics ---------------------------------------------------------------------------
 
 TEST(SE3, TwistOrderingIsVThenOmega) {

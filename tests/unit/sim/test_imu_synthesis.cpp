@@ -10,12 +10,12 @@
 #include "twistmocap/core/calibration/calibration.hpp"
 #include "twistmocap/core/sim/imu_synthesis.hpp"
 #include "twistmocap/core/sim/protocols.hpp"
+#include "twistmocap/core/lie/units.hpp"
 
 using namespace twistmocap;
 
 namespace {
 constexpr double kPi = 3.14159265358979323846;
-constexpr double kDeg = kPi / 180.0;
 
 const BodyModel& model() {
   static const BodyModel m = make_body_model(1.75);
@@ -77,7 +77,7 @@ TEST(ImuSynthesis, AtRestReadsGravityFieldAndZeroRate) {
   // Mag dip angle 66°: the field points down at asin(44.764/49).
   ImuSimParams sp;
   EXPECT_NEAR(sp.earth_field_uT.norm(), 49.0, 1e-3);
-  EXPECT_NEAR(std::asin(-sp.earth_field_uT.z() / sp.earth_field_uT.norm()) / kDeg, 66.0, 0.01);
+  EXPECT_NEAR(std::asin(-sp.earth_field_uT.z() / sp.earth_field_uT.norm()) * kDegPerRad, 66.0, 0.01);
 }
 
 TEST(ImuSynthesis, ConstantRateAndCentripetalAcceleration) {
@@ -125,13 +125,13 @@ TEST(ImuSynthesis, IntegratedGyroReproducesTrueOrientation) {
     }
     worst = std::max(worst, q.angularDistance(s.earth_R_sensor.back()));
   }
-  std::cout << "gyro integration over 16 s at 100 Hz: worst orientation error " << worst / kDeg << " deg\n";
-  EXPECT_LT(worst / kDeg, 0.02);  // measured 0.003°
+  std::cout << "gyro integration over 16 s at 100 Hz: worst orientation error " << worst * kDegPerRad << " deg\n";
+  EXPECT_LT(worst * kDegPerRad, 0.02);  // measured 0.003°
   // The arm really moved (the check is not trivial).
   const auto& arm = rec.sensors[index(SegmentId::RightForearm)];
   double moved = 0.0;
   for (const auto& q : arm.earth_R_sensor) moved = std::max(moved, q.angularDistance(arm.earth_R_sensor.front()));
-  EXPECT_GT(moved / kDeg, 90.0);
+  EXPECT_GT(moved * kDegPerRad, 90.0);
 }
 
 TEST(ImuSynthesis, WhiteNoiseMatchesDatasheetDensity) {
@@ -144,7 +144,7 @@ TEST(ImuSynthesis, WhiteNoiseMatchesDatasheetDensity) {
   sp.noise = *noise_profile("mpu9250");
   const ImuRecording rec = simulate_imus(model(), still, mounts, sp);
   // Datasheet PS-MPU-9250A-01: gyro 0.01 °/s/√Hz, accel 300 µg/√Hz → σ = density · √(rate/2).
-  const double sg = 0.01 * kDeg * std::sqrt(50.0), sa = 300e-6 * 9.80665 * std::sqrt(50.0);
+  const double sg = 0.01 * kRadPerDeg * std::sqrt(50.0), sa = 300e-6 * 9.80665 * std::sqrt(50.0);
   for (const auto& s : rec.sensors) {
     const Eigen::Quaterniond sensor_R_world = s.mount.sensor_R_segment;
     const std::size_t n = s.t_ns.size();
@@ -167,7 +167,7 @@ TEST(ImuSynthesis, WhiteNoiseMatchesDatasheetDensity) {
       EXPECT_NEAR(std::sqrt(va[i] / (2.0 * (n - 1))), sa, 0.03 * sa);
     }
     // A turn-on bias is present (±5 °/s read as 3σ: |b| > 0.001 °/s with near certainty).
-    EXPECT_GT(mg.norm(), 1e-3 * kDeg);
+    EXPECT_GT(mg.norm(), 1e-3 * kRadPerDeg);
   }
 }
 
@@ -188,7 +188,7 @@ TEST(ImuSynthesis, TurnOnBiasSpreadMatchesProfile) {
       ++n;
     }
   }
-  const double sigma = 5.0 / 3.0 * kDeg;
+  const double sigma = 5.0 / 3.0 * kRadPerDeg;
   EXPECT_NEAR(std::sqrt(sum2 / n), sigma, 0.1 * sigma);
 }
 
@@ -308,8 +308,8 @@ TEST(ImuSynthesis, SoftTissueArtefactMovesTheSensorOnlyDuringMotion) {
   }
   EXPECT_GT(max_x, 1e-4);   // moved by more than 0.1 mm …
   EXPECT_LT(max_x, 0.02);   // … but stays a soft-tissue-sized artefact
-  EXPECT_GT(max_tilt / kDeg, 0.05);
-  EXPECT_LT(max_tilt / kDeg, 10.0);
+  EXPECT_GT(max_tilt * kDegPerRad, 0.05);
+  EXPECT_LT(max_tilt * kDegPerRad, 10.0);
 }
 
 TEST(ImuSynthesis, RejectsBadParameters) {
@@ -328,7 +328,7 @@ TEST(NoiseModel, ProfilesByName) {
   EXPECT_FALSE(noise_profile("unobtainium").has_value());
   EXPECT_TRUE(noise_profile("none")->gyro.is_zero());
   const auto p = *noise_profile("mpu9250");
-  EXPECT_NEAR(p.gyro.white_sigma(200.0), 0.01 * kDeg * 10.0, 1e-12);
+  EXPECT_NEAR(p.gyro.white_sigma(200.0), 0.01 * kRadPerDeg * 10.0, 1e-12);
   EXPECT_NE(p.source.find("PS-MPU-9250A-01"), std::string::npos);
 }
 

@@ -9,12 +9,12 @@
 #include "twistmocap/core/calibration/calibrator.hpp"
 #include "twistmocap/core/sim/motion.hpp"
 #include "twistmocap/core/sim/protocols.hpp"
+#include "twistmocap/core/lie/units.hpp"
 
 using namespace twistmocap;
 
 namespace {
 constexpr double kPi = 3.14159265358979323846;
-constexpr double kDeg = kPi / 180.0;
 
 double angle_between(const Eigen::Quaterniond& a, const Eigen::Quaterniond& b) { return a.angularDistance(b); }
 Eigen::Quaterniond rz(double a) { return Eigen::Quaterniond(Eigen::AngleAxisd(a, Eigen::Vector3d::UnitZ())); }
@@ -138,7 +138,7 @@ TEST(Protocols, UpperLimbAmplitudes) {
     double best = 0.0;
     for (double t = p->start_s; t <= p->end_s; t += 0.01)
       best = std::max(best, m->state(t).parent_R_child[index(j)].angularDistance(Eigen::Quaterniond::Identity()));
-    return best / kDeg;
+    return best * kDegPerRad;
   };
   EXPECT_NEAR(peak("arm_lift", JointId::RightShoulder), 110.0, 0.5);
   EXPECT_NEAR(peak("elbow_flexion", JointId::RightElbow), 130.0, 0.5);
@@ -146,7 +146,7 @@ TEST(Protocols, UpperLimbAmplitudes) {
   const MotionPhase* sw = find_phase(ph, "arm_swing");
   for (double t = sw->start_s + 0.5; t < sw->end_s - 0.5; t += 0.05) {
     const Eigen::Vector3d arm = m->state(t).parent_R_child[index(JointId::RightShoulder)] * Eigen::Vector3d(0, 0, -1);
-    EXPECT_NEAR(std::acos(-arm.z()) / kDeg, 90.0, 0.5);
+    EXPECT_NEAR(std::acos(-arm.z()) * kDegPerRad, 90.0, 0.5);
   }
 }
 
@@ -158,7 +158,7 @@ TEST(Protocols, FullBodyLegLiftFlexesKnee) {
   double knee = 0.0;
   for (double t = p->start_s; t <= p->end_s; t += 0.01)
     knee = std::max(knee, m->state(t).parent_R_child[index(JointId::RightKnee)].angularDistance(Eigen::Quaterniond::Identity()));
-  EXPECT_NEAR(knee / kDeg, 85.0, 0.5);
+  EXPECT_NEAR(knee * kDegPerRad, 85.0, 0.5);
 }
 
 TEST(Protocols, FacingRotatesTheWholeMotionAboutVertical) {
@@ -190,9 +190,9 @@ TEST(Protocols, WalkingAdvancesAtGaitSpeedWithGaitAngles) {
     knee_max = std::max(knee_max, s.parent_R_child[index(JointId::LeftKnee)].angularDistance(Eigen::Quaterniond::Identity()));
     hip_max = std::max(hip_max, s.parent_R_child[index(JointId::LeftHip)].angularDistance(Eigen::Quaterniond::Identity()));
   }
-  EXPECT_GT(knee_max / kDeg, 55.0);
-  EXPECT_LT(knee_max / kDeg, 70.0);
-  EXPECT_NEAR(hip_max / kDeg, 30.0, 1.5);
+  EXPECT_GT(knee_max * kDegPerRad, 55.0);
+  EXPECT_LT(knee_max * kDegPerRad, 70.0);
+  EXPECT_NEAR(hip_max * kDegPerRad, 30.0, 1.5);
 }
 
 TEST(Protocols, StandingRootHeightPutsFeetOnTheFloor) {

@@ -64,6 +64,9 @@ AxisAngle axis_angle(const Eigen::Quaterniond& q);
 Eigen::Quaterniond quaternion(const AxisAngle& aa);
 /// log of a unit quaternion as a rotation vector θω (|θω| ≤ π).
 Eigen::Vector3d rotation_vector(const Eigen::Quaterniond& q);
+/// exp of a rotation vector φ = θω as the unit quaternion (cos θ/2, sin θ/2 ω): the inverse of
+/// rotation_vector, and SO3::exp(φ).quaternion() without the matrix. Series below kSmallAngle.
+Eigen::Quaterniond quaternion_exp(const Eigen::Vector3d& phi);
 
 using SO3d = SO3;
 
