@@ -4,11 +4,11 @@ set(CPACK_PACKAGE_NAME twistmocap)
 set(CPACK_PACKAGE_VENDOR "twistmocap")
 set(CPACK_PACKAGE_CONTACT "twistmocap maintainers <twistmocap@localhost>")
 set(CPACK_PACKAGE_DESCRIPTION_SUMMARY "${PROJECT_DESCRIPTION}")
-set(CPACK_PACKAGE_DESCRIPTION
-  "Wearable inertial motion capture middleware: IMU and fusion nodes on Fast DDS and Cyclone DDS,\n"
-  "sensor-to-segment calibration, product-of-exponentials kinematics and ISB joint angles.\n"
-  "Contains the twistmocap command, the C++20 static libraries with headers and CMake package\n"
-  "config (find_package(twistmocap)), example configuration and documentation.")
+set(CPACK_PACKAGE_DESCRIPTION "Wearable inertial motion capture middleware: IMU and fusion nodes on \
+Fast DDS and Cyclone DDS, sensor-to-segment calibration, product-of-exponentials kinematics and \
+ISB joint angles. Contains the twistmocap command, the C++20 static libraries with their headers \
+and CMake package config (find_package(twistmocap)), example configuration, examples and \
+documentation.")
 set(CPACK_PACKAGE_VERSION ${PROJECT_VERSION})
 set(CPACK_RESOURCE_FILE_README ${PROJECT_SOURCE_DIR}/README.md)
 set(CPACK_PACKAGING_INSTALL_PREFIX /usr)

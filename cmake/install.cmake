@@ -19,21 +19,12 @@ set(TWISTMOCAP_PUBLIC_LIBRARIES
   bus twistmocap_bus       # vendor-neutral messages, QoS, Participant interface
   dds twistmocap_dds       # make_participant(): both vendors
   nodes twistmocap_nodes)  # IMU, fusion and echo nodes
-# Static libraries that twistmocap::dds links privately: installed and exported so that the
-# installed libtwistmocap_dds.a can be linked, but not meant to be used directly.
-set(TWISTMOCAP_LINK_ONLY_LIBRARIES
-  backend_fastdds twistmocap_backend_fastdds
-  backend_cyclone twistmocap_backend_cyclone
-  idl_fastdds twistmocap_idl_fastdds
-  idl_cyclone twistmocap_idl_cyclone)
-# Build-tree helpers that must not reach the installed link interface: the warning flags
-# (compile-only) and Cyclone's idlc_generate target (its sources are compiled into
-# twistmocap_idl_cyclone already).
-set(TWISTMOCAP_BUILD_ONLY_DEPENDENCIES twistmocap_warnings twistmocap_idl_cyclone_generated)
 
-# Paths in the source or build tree are valid in the build tree only: keep them there, and let
-# INCLUDES DESTINATION give the installed targets include/.
-function(twistmocap_keep_paths_in_build_tree target)
+# Paths in the source or build tree are valid in the build tree only: keep them there (the
+# installed targets get include/ from INCLUDES DESTINATION). Our own INTERFACE libraries in the
+# link interface (the warning flags, Cyclone's idlc_generate target whose sources are compiled
+# into twistmocap_idl_cyclone already) carry nothing to link: build tree only as well.
+function(twistmocap_keep_build_paths_in_build_tree target)
   foreach(prop INTERFACE_INCLUDE_DIRECTORIES INTERFACE_SYSTEM_INCLUDE_DIRECTORIES)
     get_target_property(dirs ${target} ${prop})
     if(NOT dirs)
@@ -49,40 +40,61 @@ function(twistmocap_keep_paths_in_build_tree target)
     endforeach()
     set_property(TARGET ${target} PROPERTY ${prop} "${wrapped}")
   endforeach()
-  get_target_property(libs ${target} INTERFACE_LINK_LIBRARIES)
-  if(libs)
-    set(kept "")
-    foreach(l IN LISTS libs)
-      set(build_only FALSE)
-      foreach(dep IN LISTS TWISTMOCAP_BUILD_ONLY_DEPENDENCIES)
-        if(l STREQUAL dep OR l STREQUAL "$<LINK_ONLY:${dep}>")
-          set(build_only TRUE)
-        endif()
-      endforeach()
-      if(build_only)
-        list(APPEND kept "$<BUILD_INTERFACE:${l}>")
-      else()
-        list(APPEND kept "${l}")
-      endif()
-    endforeach()
-    set_property(TARGET ${target} PROPERTY INTERFACE_LINK_LIBRARIES "${kept}")
-  endif()
 endfunction()
 
+# The static libraries a static library links privately must be installed and exported with it
+# (CMake puts them in its link interface as $<LINK_ONLY:…>), e.g. twistmocap_dds → both
+# backends → the generated type libraries. Walks the link interfaces from the public libraries
+# and exports every library of ours it reaches as twistmocap::<name without twistmocap_> (not
+# meant to be used directly), so a new internal library needs no change here.
 set(_installed_targets "")
-foreach(list_name TWISTMOCAP_PUBLIC_LIBRARIES TWISTMOCAP_LINK_ONLY_LIBRARIES)
-  set(pairs ${${list_name}})
-  while(pairs)
-    list(POP_FRONT pairs export_name target)
-    set_target_properties(${target} PROPERTIES EXPORT_NAME ${export_name})
-    twistmocap_keep_paths_in_build_tree(${target})
-    list(APPEND _installed_targets ${target})
-    if(list_name STREQUAL "TWISTMOCAP_PUBLIC_LIBRARIES")
-      # In the tree the same names as installed (examples/ builds either way).
-      add_library(twistmocap::${export_name} ALIAS ${target})
+set(_todo "")
+set(pairs ${TWISTMOCAP_PUBLIC_LIBRARIES})
+while(pairs)
+  list(POP_FRONT pairs export_name target)
+  if(NOT TARGET ${target})
+    message(FATAL_ERROR "cmake/install.cmake: no target ${target} (renamed? update TWISTMOCAP_PUBLIC_LIBRARIES)")
+  endif()
+  set_target_properties(${target} PROPERTIES EXPORT_NAME ${export_name})
+  add_library(twistmocap::${export_name} ALIAS ${target})  # in the tree the installed names too
+  list(APPEND _todo ${target})
+endwhile()
+while(_todo)
+  list(POP_FRONT _todo target)
+  if(target IN_LIST _installed_targets)
+    continue()
+  endif()
+  list(APPEND _installed_targets ${target})
+  twistmocap_keep_build_paths_in_build_tree(${target})
+  get_target_property(libs ${target} INTERFACE_LINK_LIBRARIES)
+  if(NOT libs)
+    continue()
+  endif()
+  set(kept "")
+  foreach(l IN LISTS libs)
+    string(REGEX REPLACE "^\\$<LINK_ONLY:(.*)>$" "\\1" dep "${l}")
+    if(TARGET ${dep})
+      get_target_property(aliased ${dep} ALIASED_TARGET)
+      if(aliased)
+        set(dep ${aliased})
+      endif()
+      get_target_property(imported ${dep} IMPORTED)
+      get_target_property(type ${dep} TYPE)
+      if(NOT imported AND type STREQUAL "INTERFACE_LIBRARY")
+        set(l "$<BUILD_INTERFACE:${l}>")
+      elseif(NOT imported)
+        get_target_property(name ${dep} EXPORT_NAME)
+        if(NOT name)
+          string(REGEX REPLACE "^twistmocap_" "" name ${dep})
+          set_target_properties(${dep} PROPERTIES EXPORT_NAME ${name})
+        endif()
+        list(APPEND _todo ${dep})
+      endif()
     endif()
-  endwhile()
-endforeach()
+    list(APPEND kept "${l}")
+  endforeach()
+  set_property(TARGET ${target} PROPERTY INTERFACE_LINK_LIBRARIES "${kept}")
+endwhile()
 
 install(TARGETS twistmocap RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR} COMPONENT runtime)
 install(TARGETS ${_installed_targets} EXPORT twistmocapTargets

@@ -4,6 +4,7 @@
 #                                 (domains 185, 186; loopback)
 #   install.outside_project       cmake --install into a temporary prefix, then the examples
 #                                 built there as an outside project and run (domain 187)
+#   install.deb_package           cpack -G DEB: contents and dependencies of the .deb
 add_test(NAME example.solve_frame
          COMMAND ${CMAKE_COMMAND} -DEXE=$<TARGET_FILE:solve_frame> -P ${CMAKE_CURRENT_SOURCE_DIR}/run_solve_frame.cmake)
 set_tests_properties(example.solve_frame PROPERTIES LABELS "unit;examples" TIMEOUT 60)
@@ -23,12 +24,23 @@ set_tests_properties(example.subscribe_skeleton PROPERTIES
   ENVIRONMENT "${_env}"
   ENVIRONMENT_MODIFICATION "FASTRTPS_DEFAULT_PROFILES_FILE=unset:")
 
-# Installs whatever the build tree holds: run it after a full build (ctest does).
+# Installs whatever the build tree holds: run it after a full build (ctest does). A sanitized
+# tree's libraries need the sanitizer runtime in the outside project too.
+set(_flags "")
+if(TWISTMOCAP_SANITIZE)
+  set(_flags "-fsanitize=address,undefined")
+endif()
 add_test(NAME install.outside_project
          COMMAND ${CMAKE_COMMAND} -DBUILD=${PROJECT_BINARY_DIR} -DWORK=${CMAKE_CURRENT_BINARY_DIR}/outside
-                 -DGENERATOR=${CMAKE_GENERATOR} -DLAUNCHER=${CCACHE_PROGRAM} -DDOMAIN=187
+                 -DGENERATOR=${CMAKE_GENERATOR} -DLAUNCHER=${CCACHE_PROGRAM} -DDOMAIN=187 -DFLAGS=${_flags}
                  -P ${CMAKE_CURRENT_SOURCE_DIR}/outside_project.cmake)
 set_tests_properties(install.outside_project PROPERTIES
   LABELS "install" TIMEOUT 300 RUN_SERIAL TRUE
   ENVIRONMENT "${_env}"
   ENVIRONMENT_MODIFICATION "FASTRTPS_DEFAULT_PROFILES_FILE=unset:")
+
+# cpack -G DEB from the build tree's CPack config (cmake/cpack.cmake) into a scratch directory.
+add_test(NAME install.deb_package
+         COMMAND ${CMAKE_COMMAND} -DBUILD=${PROJECT_BINARY_DIR} -DWORK=${CMAKE_CURRENT_BINARY_DIR}/deb
+                 -DVERSION=${PROJECT_VERSION} -P ${CMAKE_CURRENT_SOURCE_DIR}/deb_package.cmake)
+set_tests_properties(install.deb_package PROPERTIES LABELS "install" TIMEOUT 300 RUN_SERIAL TRUE)

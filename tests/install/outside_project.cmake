@@ -3,7 +3,7 @@
 # project with find_package(twistmocap), and runs what it built: solve_frame must give back its
 # pose (check_solve_frame.cmake) and subscribe_skeleton must join the bus with both vendors.
 # -DBUILD=<build dir> -DWORK=<scratch dir> -DGENERATOR=<generator> [-DLAUNCHER=<ccache>]
-# [-DDOMAIN=<unused domain id>]
+# -DDOMAIN=<unused domain id> [-DFLAGS=<compile and link flags, e.g. the sanitizers>]
 include(${CMAKE_CURRENT_LIST_DIR}/check_solve_frame.cmake)
 
 function(run what)
@@ -32,6 +32,9 @@ set(configure ${CMAKE_COMMAND} -S ${prefix}/share/doc/twistmocap/examples -B ${W
     -DCMAKE_PREFIX_PATH=${prefix} -DCMAKE_BUILD_TYPE=Release)
 if(LAUNCHER)
   list(APPEND configure -DCMAKE_CXX_COMPILER_LAUNCHER=${LAUNCHER})
+endif()
+if(FLAGS)
+  list(APPEND configure "-DCMAKE_CXX_FLAGS=${FLAGS}" "-DCMAKE_EXE_LINKER_FLAGS=${FLAGS}")
 endif()
 run("configure the examples against ${prefix}" ${configure})
 run("build the examples" ${CMAKE_COMMAND} --build ${WORK}/build -j 2)
