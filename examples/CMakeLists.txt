@@ -23,6 +23,7 @@ endif()
 add_executable(solve_frame solve_frame.cpp)
 target_link_libraries(solve_frame PRIVATE twistmocap::core ${_warnings})
 
-# A subscriber on the neutral bus; twistmocap::dds brings both vendors' backends.
+# A subscriber on the neutral bus; twistmocap::dds brings both vendors' backends, twistmocap::nodes
+# the names of the fusion states.
 add_executable(subscribe_skeleton subscribe_skeleton.cpp)
-target_link_libraries(subscribe_skeleton PRIVATE twistmocap::bus twistmocap::dds ${_warnings})
+target_link_libraries(subscribe_skeleton PRIVATE twistmocap::bus twistmocap::dds twistmocap::nodes ${_warnings})

@@ -22,6 +22,7 @@
 #include "twistmocap/bus/error.hpp"
 #include "twistmocap/bus/participant.hpp"
 #include "twistmocap/core/body/segment.hpp"  // JointId, index()
+#include "twistmocap/nodes/echo_node.hpp"   // to_string(FusionState)
 
 using namespace twistmocap;
 
@@ -55,17 +56,6 @@ Options parse(int argc, char** argv) {
   }
   bus::validate(o.bus);
   return o;
-}
-
-const char* state_text(bus::FusionState s) {
-  switch (s) {
-    case bus::FusionState::WaitingForSensors: return "waiting-for-sensors";
-    case bus::FusionState::Calibrating: return "calibrating";
-    case bus::FusionState::Tracking: return "tracking";
-    case bus::FusionState::Degraded: return "degraded";
-    case bus::FusionState::Uncalibrated: return "uncalibrated";
-  }
-  return "?";
 }
 
 /// "  knee flexion L 12.3 R 4.5": the first ISB angle of a left/right joint pair ("--": not valid).
@@ -124,7 +114,7 @@ int main(int argc, char** argv) {
       if (o.subject && k.subject_id != *o.subject) continue;
       ++received;
       std::printf("subject %u frame %llu state %s%s%s%s\n", k.subject_id, static_cast<unsigned long long>(k.frame_sequence),
-                  state_text(k.fusion_state), pair(k, "knee flexion", JointId::LeftKnee, JointId::RightKnee).c_str(),
+                  nodes::to_string(k.fusion_state), pair(k, "knee flexion", JointId::LeftKnee, JointId::RightKnee).c_str(),
                   pair(k, "hip flexion", JointId::LeftHip, JointId::RightHip).c_str(),
                   pair(k, "elbow flexion", JointId::LeftElbow, JointId::RightElbow).c_str());
     }

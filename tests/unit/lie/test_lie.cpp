@@ -206,6 +206,12 @@ TEST(SO3, MatchesAngleAxis) {
     EXPECT_LT((SO3::exp(theta * axis).matrix() - expected).norm(), 1e-14);
     const Eigen::AngleAxisd back(SO3(expected).matrix());
     EXPECT_LT((SO3(expected).log() - back.angle() * back.axis()).norm(), 1e-10);
+    // The same exp as a unit quaternion, in the w ≥ 0 hemisphere (θ ≤ π) that rotation_vector inverts.
+    const Eigen::Quaterniond q = quaternion_exp(theta * axis);
+    EXPECT_NEAR(q.norm(), 1.0, 1e-15);
+    EXPECT_LT((q.toRotationMatrix() - expected).norm(), 1e-14) << theta;
+    EXPECT_GE(q.w(), -1e-15);
+    EXPECT_LT((rotation_vector(q) - theta * axis).norm(), 1e-13) << theta;
   }
 }
 
@@ -351,21 +357,6 @@ TEST(QuaternionAxisAngle, NonUnitInputIsNormalized) {
   EXPECT_NEAR(axis_angle(scaled).theta, 1.1, 1e-14);
   EXPECT_LT((rotation_vector(scaled) - rotation_vector(q)).norm(), 1e-14);
   EXPECT_LT((SO3::from_quaternion(scaled).matrix() - q.toRotationMatrix()).norm(), 1e-14);
-}
-
-TEST(QuaternionExp, MatchesAngleAxisAndInvertsRotationVector) {
-  std::mt19937 rng(17);
-  std::uniform_real_distribution<double> angle(0.0, kPi);
-  for (int i = 0; i < 200; ++i) {
-    const Eigen::Vector3d axis = random_unit(rng);
-    const double theta = angle(rng);
-    const Eigen::Quaterniond q = quaternion_exp(theta * axis);
-    EXPECT_NEAR(q.norm(), 1.0, 1e-15);
-    EXPECT_TRUE(same_rotation(q, Eigen::Quaterniond(Eigen::AngleAxisd(theta, axis)), 1e-14)) << theta;
-    EXPECT_GE(q.w(), -1e-15);  // θ ≤ π: the w ≥ 0 hemisphere, as rotation_vector returns
-    EXPECT_LT((rotation_vector(q) - theta * axis).norm(), 1e-13) << theta;
-    EXPECT_LT((quaternion_exp(theta * axis).toRotationMatrix() - SO3::exp(theta * axis).matrix()).norm(), 1e-14);
-  }
 }
 
 TEST(QuaternionExp, SmallAngleSeriesIsContinuousAndExact) {
