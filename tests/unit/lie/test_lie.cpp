@@ -206,6 +206,12 @@ TEST(SO3, MatchesAngleAxis) {
     EXPECT_LT((SO3::exp(theta * axis).matrix() - expected).norm(), 1e-14);
     const Eigen::AngleAxisd back(SO3(expected).matrix());
     EXPECT_LT((SO3(expected).log() - back.angle() * back.axis()).norm(), 1e-10);
+    // The same exp as a unit quaternion, in the w ≥ 0 hemisphere (θ ≤ π) that rotation_vector inverts.
+    const Eigen::Quaterniond q = quaternion_exp(theta * axis);
+    EXPECT_NEAR(q.norm(), 1.0, 1e-15);
+    EXPECT_LT((q.toRotationMatrix() - expected).norm(), 1e-14) << theta;
+    EXPECT_GE(q.w(), -1e-15);
+    EXPECT_LT((rotation_vector(q) - theta * axis).norm(), 1e-13) << theta;
   }
 }
 
@@ -351,6 +357,17 @@ TEST(QuaternionAxisAngle, NonUnitInputIsNormalized) {
   EXPECT_NEAR(axis_angle(scaled).theta, 1.1, 1e-14);
   EXPECT_LT((rotation_vector(scaled) - rotation_vector(q)).norm(), 1e-14);
   EXPECT_LT((SO3::from_quaternion(scaled).matrix() - q.toRotationMatrix()).norm(), 1e-14);
+}
+
+TEST(QuaternionExp, SmallAngleSeriesIsContinuousAndExact) {
+  const Eigen::Vector3d axis = Eigen::Vector3d(0.2, -0.7, 0.4).normalized();
+  // Across the series threshold: both branches agree with AngleAxis (computed independently).
+  for (const double theta : {kSmallAngle * (1 - 1e-9), kSmallAngle * (1 + 1e-9), 1e-6, 1e-9, 1e-200}) {
+    const Eigen::Quaterniond q = quaternion_exp(theta * axis);
+    EXPECT_NEAR(q.w(), std::cos(theta / 2), 2e-16) << theta;
+    EXPECT_LE((q.vec() - std::sin(theta / 2) * axis).norm(), 1e-15 * theta) << theta;
+  }
+  EXPECT_EQ(quaternion_exp(Eigen::Vector3d::Zero()).coeffs(), Eigen::Quaterniond::Identity().coeffs());
 }
 
 // ---- SE(3) specifics ---------------------------------------------------------------------------
