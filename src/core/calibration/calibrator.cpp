@@ -36,12 +36,30 @@ void Calibrator::add(SensorId sensor, std::int64_t t_ns, const Eigen::Quaternion
   const CalibrationPose pose = first_phase ? procedure_.first : *procedure_.second;
   auto w = still_window(t_ns, pose);
   if (!w || (!first_phase && !differs_from_first(*w))) {
+    // The pose ended before settle_ns passed. If it was held since observation began (samples
+    // started mid-hold: a late-joining sensor stream), no motion into the pose was seen, so
+    // settling is moot: its last still window is the pose. Missing it would let the next pose
+    // pass for this one — for N then T, a calibration facing backwards.
+    const bool held_from_start = first_phase && state_.still_since_ns && state_.held_since_start;
+    std::optional<StaticWindow> last = std::move(state_.last_still);
     state_.still_since_ns.reset();
-    return;
+    state_.last_still.reset();
+    state_.held_since_start = false;
+    if (!held_from_start || !last) return;
+    w = std::move(last);
+  } else {
+    if (!state_.still_since_ns) {
+      state_.still_since_ns = t_ns;
+      state_.held_since_start = first_phase && t_ns - *state_.first_t_ns < params_.still_duration_ns + params_.check_interval_ns;
+    }
+    if (t_ns - *state_.still_since_ns < params_.settle_ns) {
+      if (state_.held_since_start) state_.last_still = std::move(w);
+      return;
+    }
   }
-  if (!state_.still_since_ns) state_.still_since_ns = t_ns;
-  if (t_ns - *state_.still_since_ns < params_.settle_ns) return;
   state_.still_since_ns.reset();
+  state_.last_still.reset();
+  state_.held_since_start = false;
 
   if (!first_phase) {
     state_.result = calibrate(map_, *state_.first_window, *w, params_, procedure_.common_R_earth);

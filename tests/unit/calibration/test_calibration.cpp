@@ -635,6 +635,39 @@ TEST(Calibrator, NoiseFreeStreamRecoversExactly) {
   EXPECT_GT(eager_err, 0.01);
 }
 
+TEST(Calibrator, StreamStartingLateInTheFirstHoldStillTakesThatPose) {
+  // The sensors' stream reaches the calibrator 0.8 s into a 2 s N-pose: 1.2 s of it is left,
+  // less than window + settle (1.5 s). The N-pose must still be the first window; taking the
+  // T-pose for it would calibrate a subject facing backwards.
+  std::mt19937 rng(67);
+  const Truth t(rng, 0.8);
+  Calibrator c(t.map, CalibrationProcedure{});
+  Stream st{t, rng, 0.1 * kRadPerDeg};
+  using P = CalibrationPose;
+  st.run(c, 1.2, [&](SegmentId s, double) { return ref(P::NPose, s); });
+  EXPECT_EQ(c.phase(), CalibratorState::Phase::WaitingFirst);  // not settled yet
+  st.run(c, 1.2, [&](SegmentId s, double u) { return between(P::NPose, P::TPose, s, u); });
+  EXPECT_EQ(c.phase(), CalibratorState::Phase::WaitingSecond);  // taken when the hold ended
+  st.run(c, 2.0, [&](SegmentId s, double) { return ref(P::TPose, s); });
+  ASSERT_TRUE(c.result());
+  EXPECT_TRUE(c.result()->ok);
+  EXPECT_NEAR(c.result()->facing_rad, t.facing, 0.3 * kRadPerDeg);
+  EXPECT_LT(worst_recovery_deg(t, c.result()->calibration, rng), 0.3);
+}
+
+TEST(Calibrator, ShortPauseAfterObservedMotionIsNoWindow) {
+  // The same 1.2 s hold, but entered while observed: settling applies, the pause is no window.
+  std::mt19937 rng(71);
+  const Truth t(rng, 0.0);
+  Calibrator c(t.map, CalibrationProcedure{});
+  Stream st{t, rng, 0.1 * kRadPerDeg};
+  using P = CalibrationPose;
+  st.run(c, 1.5, [&](SegmentId s, double u) { return between(P::TPose, P::NPose, s, u); });
+  st.run(c, 1.2, [&](SegmentId s, double) { return ref(P::NPose, s); });
+  st.run(c, 1.2, [&](SegmentId s, double u) { return between(P::NPose, P::TPose, s, u); });
+  EXPECT_EQ(c.phase(), CalibratorState::Phase::WaitingFirst);
+}
+
 TEST(Calibrator, KeepsWaitingWhileTheSubjectMovesOrStaysInTheFirstPose) {
   std::mt19937 rng(61);
   const Truth t(rng, 0.0);

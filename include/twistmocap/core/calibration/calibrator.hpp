@@ -238,6 +238,11 @@ struct CalibratorState {
   std::optional<std::int64_t> first_t_ns;  ///< first sample seen (for "observed a full window")
   std::int64_t next_check_ns = 0;
   std::optional<std::int64_t> still_since_ns;  ///< first check at which the current candidate was still
+  /// The current candidate has been still since the first full window observed (the stream
+  /// began mid-hold); then last_still is its newest still window, taken if the hold ends
+  /// before settle_ns.
+  bool held_since_start = false;
+  std::optional<StaticWindow> last_still;
   std::optional<StaticWindow> first_window;
   std::optional<CalibrationReport> result;
   std::size_t unmapped_samples = 0;      ///< samples from sensors not in the map (ignored)
@@ -247,7 +252,9 @@ struct CalibratorState {
 /// Fed samples as they arrive; finds the still window(s) itself and calibrates.
 /// Still window = the last still_duration_ns, observed in full, in which every mapped sensor
 /// that reported with ≥ 2 samples stayed within max_spread_rad of its mean and at least one
-/// sensor has min_samples; it is taken once every check for settle_ns has found one. In two-pose mode the second window must also differ from the first
+/// sensor has min_samples; it is taken once every check for settle_ns has found one — or, when
+/// the stream began mid-hold (still from the first full window on) and the hold ends sooner,
+/// its last still window is taken then. In two-pose mode the second window must also differ from the first
 /// by min_pose_change_rad on a sensor whose segment moves between the poses (a mapped set
 /// without any such sensor gets a report right after the first window, flagging it).
 class Calibrator {
