@@ -38,31 +38,31 @@ void expect_same_outputs(AnyFilter& any, Filter& direct, const std::vector<test:
   }
 }
 
-TEST(AnyFilter, TianIsTheComplementaryFilterWithTheTianParams) {
+// AnyFilter(p) against Filter(its params): the same outputs, and not those of Filter's defaults.
+template <class Filter, class Params>
+void expect_routes(FilterKind kind, Params FilterParams::*params) {
   const auto s = noisy_motion();
-  const FilterParams p = params_for(FilterKind::Tian);
+  const FilterParams p = params_for(kind);
   AnyFilter any(p);
-  EXPECT_EQ(any.kind(), FilterKind::Tian);
-  ComplementaryFilter direct(p.tian);
+  EXPECT_EQ(any.kind(), kind);
+  Filter direct(p.*params);
   expect_same_outputs(any, direct, s);
-  // and not the default-parameter one: the parameters did reach it
   AnyFilter any2(p);
-  ComplementaryFilter defaults{ComplementaryParams{}};
+  Filter defaults{Params{}};
   FilterOutput a, d;
   for (const auto& x : s) {
     a = any2.update(x.reading, 0.01);
     d = defaults.update(x.reading, 0.01);
   }
-  EXPECT_NE(a.earth_R_sensor.coeffs(), d.earth_R_sensor.coeffs());
+  EXPECT_NE(a.earth_R_sensor.coeffs(), d.earth_R_sensor.coeffs());  // the parameters did reach it
+}
+
+TEST(AnyFilter, TianIsTheComplementaryFilterWithTheTianParams) {
+  expect_routes<ComplementaryFilter>(FilterKind::Tian, &FilterParams::tian);
 }
 
 TEST(AnyFilter, MadgwickIsTheMadgwickFilterWithTheMadgwickParams) {
-  const auto s = noisy_motion();
-  const FilterParams p = params_for(FilterKind::Madgwick);
-  AnyFilter any(p);
-  EXPECT_EQ(any.kind(), FilterKind::Madgwick);
-  MadgwickFilter direct(p.madgwick);
-  expect_same_outputs(any, direct, s);
+  expect_routes<MadgwickFilter>(FilterKind::Madgwick, &FilterParams::madgwick);
 }
 
 TEST(AnyFilter, DefaultIsTian) { EXPECT_EQ(AnyFilter{}.kind(), FilterKind::Tian); }
