@@ -109,9 +109,8 @@ class FilterBase {
   FilterState state_;
 };
 
-// Out of line so that each filter instantiates it once, in its own .cpp (`template class
-// FilterBase<XParams, XCorrection>;` there, `extern template` in its header), where the
-// correction step inlines into the update path.
+// Out of line so that each filter's update path is compiled once, in that filter's .cpp (`template
+// class FilterBase<XParams, XCorrection>;` there, `extern template` in its header), not in every user.
 template <class Params, class Correction>
 FilterOutput FilterBase<Params, Correction>::update(const MargSample& sample, double dt_s) {
   return update_orientation(params_, state_, sample, dt_s, [this](const Eigen::Quaterniond& q, const CorrectionInput& in) {
