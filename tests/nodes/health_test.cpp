@@ -8,6 +8,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <memory>
@@ -89,7 +90,13 @@ TEST_P(Health, StoppedSensorIsFlaggedStaleWithinTheDeadlineWhileTheSkeletonKeeps
 
   const std::int64_t period = imu.period_ns();
   const std::int64_t last_sample = imu.motion_epoch_ns() + 40 * period - period;  // stamps k·25 ms, k < 40
-  const auto all = skeletons.samples();
+  // From the first frame in which every sensor had reported: before that (a loaded start, some
+  // first samples later than the frame's bounded wait) the not-yet-seen sensors are flagged too.
+  auto all = skeletons.samples();
+  const auto started = std::find_if(all.begin(), all.end(), [](const bus::Skeleton& s) {
+    return s.fusion_state != bus::FusionState::WaitingForSensors;
+  });
+  all.erase(all.begin(), started);
   const bus::Skeleton* first_stale = nullptr;
   for (const auto& s : all)
     if (s.segments[kSeg].stale) {

@@ -14,7 +14,7 @@
 #include "twistmocap/bus/messages.hpp"
 #include "twistmocap/core/body/body_model.hpp"
 #include "twistmocap/core/filters/filter_kind.hpp"
-#include "twistmocap/core/pipeline/offline_pipeline.hpp"
+#include "twistmocap/core/pipeline/sensor_streams.hpp"
 #include "twistmocap/core/sim/motion.hpp"
 #include "twistmocap/core/sim/noise_model.hpp"
 #include "twistmocap/core/sim/sensor_placement.hpp"
