@@ -18,11 +18,13 @@ WORK=$(mktemp -d)
 pids=()
 cleanup() {
   for p in "${pids[@]}"; do kill -TERM "$p" 2>/dev/null; done
-  # Each process gets up to 5 s (50 checks) to leave on SIGTERM; then SIGKILL.
-  for p in "${pids[@]}"; do
-    for _ in $(seq 50); do kill -0 "$p" 2>/dev/null || break; sleep 0.1; done
-    kill -KILL "$p" 2>/dev/null
-  done
+  # The processes (our children) get up to 5 s to leave on SIGTERM — waited for, not polled;
+  # a watchdog sends SIGKILL to whoever is left then.
+  if [ ${#pids[@]} -gt 0 ]; then
+    ( sleep 5; kill -KILL "${pids[@]}" 2>/dev/null ) >/dev/null 2>&1 & watchdog=$!
+    wait "${pids[@]}" 2>/dev/null
+    kill "$watchdog" 2>/dev/null
+  fi
   for ns in "$NS_I" "$NS_F" "$NS_E" "$NS_S"; do ip netns del "$ns" 2>/dev/null; done
   rm -rf "$WORK"
 }

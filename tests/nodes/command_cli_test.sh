@@ -21,12 +21,10 @@ grep -q "no fusion participant" <<<"$out" || fail "no fusion: unclear message: $
 "$BIN" fusion --domain "$D" --no-auto-calibrate --duration 40 --quiet >/dev/null 2>&1 & pids+=($!)
 tmp=$(mktemp); trap 'cleanup; rm -f "$tmp"' EXIT
 "$BIN" command calibrate-tpose --domain "$D" --subject 1 --wait 30 >"$tmp" 2>&1 & cmd=$!
-# The sensors start once the fusion has acknowledged the command (its "sent" line), at most 30 s.
-for _ in $(seq 300); do
-  grep -q "^twistmocap command: sent calibrate-tpose" "$tmp" && break
-  kill -0 "$cmd" 2>/dev/null || break
-  sleep 0.1
-done
+# The sensors start once the fusion has acknowledged the command (its "sent" line), at most 30 s:
+# grep reads the command's output as it is written and returns at that line (or when the
+# command exits: tail follows it with --pid).
+grep -q -m1 "^twistmocap command: sent calibrate-tpose" < <(timeout 30 tail -n +1 -f --pid="$cmd" "$tmp" 2>/dev/null)
 grep -q "^twistmocap command: sent calibrate-tpose" "$tmp" || { cat "$tmp"; fail "calibrate-tpose was not acknowledged"; }
 "$BIN" imu --domain "$D" --motion upper_limb --source quaternion --calibration-still 4 --duration 30 --quiet \
   >/dev/null 2>&1 & pids+=($!)
