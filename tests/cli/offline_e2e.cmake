@@ -5,14 +5,7 @@ cmake_minimum_required(VERSION 3.25)
 file(REMOVE_RECURSE ${WORK})
 file(MAKE_DIRECTORY ${WORK})
 
-# run(<expected exit code> <output var> args...): runs EXE, fails the test on another exit code.
-function(run expect out)
-  execute_process(COMMAND ${EXE} ${ARGN} RESULT_VARIABLE rc OUTPUT_VARIABLE so ERROR_VARIABLE se)
-  if(NOT rc EQUAL ${expect})
-    message(FATAL_ERROR "twistmocap ${ARGN}\n exit ${rc}, expected ${expect}\n stdout: ${so}\n stderr: ${se}")
-  endif()
-  set(${out} "${so}${se}" PARENT_SCOPE)
-endfunction()
+include(${CMAKE_CURRENT_LIST_DIR}/../support/run_cli.cmake)
 
 # check_json(<file> <max inter RMSE> <min inter r for moving> <max ISB RMSE> <max |diff| any>): every
 # angle of evaluate's JSON within the bounds (moving: truth range > 30°; ISB bound skips NaN rows).

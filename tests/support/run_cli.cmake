@@ -1,0 +1,9 @@
+# Included by the CLI test scripts (cmake -P): run(<expected exit code> <output var> args...)
+# runs ${EXE} with the arguments and fails the test on another exit code, showing both streams.
+function(run expect out)
+  execute_process(COMMAND ${EXE} ${ARGN} RESULT_VARIABLE rc OUTPUT_VARIABLE so ERROR_VARIABLE se)
+  if(NOT rc EQUAL ${expect})
+    message(FATAL_ERROR "twistmocap ${ARGN}\n exit ${rc}, expected ${expect}\n stdout: ${so}\n stderr: ${se}")
+  endif()
+  set(${out} "${so}${se}" PARENT_SCOPE)
+endfunction()
