@@ -63,6 +63,11 @@ ChildProcess::ChildProcess(const std::vector<std::string>& argv, const Options& 
       ::dup2(out_fd, STDERR_FILENO);
     }
     ::setpgid(0, 0);  // own process group: a terminal ^C reaches the parent, which stops us in order
+    // The parent blocks SIGINT/SIGTERM/SIGCHLD for its signal thread (signals.hpp); a new program
+    // starts with none blocked.
+    sigset_t none;
+    sigemptyset(&none);
+    ::sigprocmask(SIG_SETMASK, &none, nullptr);
     ::execve(args[0], args.data(), envp.data());
     _exit(127);
   }

@@ -14,8 +14,8 @@ namespace twistmocap::cli {
 
 /// SIGINT/SIGTERM → on_signal(); with on_child_exit, also SIGCHLD → on_child_exit(). Construct it
 /// before any other thread exists (before the participant, before the first child process): it
-/// blocks the signals in the calling thread, and threads created later inherit the mask (child
-/// processes too: ours all wait for their signals the same way). The destructor restores it.
+/// blocks the signals in the calling thread, and threads created later inherit the mask (ChildProcess
+/// clears it in the child before exec). The destructor restores it.
 class StopOnSignal {
  public:
   explicit StopOnSignal(std::function<void()> on_signal, std::function<void()> on_child_exit = {});

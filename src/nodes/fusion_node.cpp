@@ -6,20 +6,19 @@
 #include "twistmocap/nodes/fusion_node.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <stdexcept>
 
-#include "twistmocap/core/kinematics/anthropometry.hpp"
 #include "twistmocap/nodes/fusion_messages.hpp"
 
 namespace twistmocap::nodes {
 
 struct FusionNode::Impl {
   // --- constant after construction
-  BodyModel model;
-  SensorMap map;
   FusionNodeParams params;
-  SubjectFusionParams subject_params;
   Clock clock;
+  /// A new subject starts as a copy of this (checked once, at construction).
+  std::optional<SubjectFusion> fresh_subject;
 
   // --- endpoints (writers before readers: a callback never sees a half-built node)
   std::unique_ptr<bus::Writer<bus::Skeleton>> skeleton_writer;
@@ -41,8 +40,7 @@ struct FusionNode::Impl {
     SubjectFusion fusion;
     MessageOrigin origin;
     std::uint64_t frames_written = 0;
-    std::uint64_t calibrations_published = 0;
-    std::uint64_t published_calibration_sequence = 0;
+    std::uint64_t published_calibration_sequence = 0;  ///< = Calibration messages written
   };
   std::map<std::uint32_t, Subject> subjects;
 
@@ -65,8 +63,7 @@ struct FusionNode::Impl {
 
   Subject& subject(std::uint32_t id) {
     auto it = subjects.find(id);
-    if (it == subjects.end())
-      it = subjects.try_emplace(id, Subject{SubjectFusion(model, map, subject_params), {id, params.source_id}}).first;
+    if (it == subjects.end()) it = subjects.try_emplace(id, Subject{*fresh_subject, {id, params.source_id}}).first;
     return it->second;
   }
 
@@ -75,7 +72,6 @@ struct FusionNode::Impl {
     if (s.fusion.calibration_sequence() == s.published_calibration_sequence) return;
     s.published_calibration_sequence = s.fusion.calibration_sequence();
     calibration_writer->write(calibration_message(s.fusion, s.origin, clock()));
-    ++s.calibrations_published;
   }
 
   void handle_command(const bus::Command& c) {
@@ -90,7 +86,12 @@ struct FusionNode::Impl {
 
   void handle_sample(const bus::ImuSample& m, std::int64_t now) {
     ++samples_received;
-    if (!serves(m.subject_id) || (!map.segment_of(m.sensor_id) && !subjects.count(m.subject_id))) {
+    const auto it = subjects.find(m.subject_id);
+    if (it != subjects.end()) {
+      it->second.fusion.add(from_message(m), now);
+      return;
+    }
+    if (!serves(m.subject_id) || !fresh_subject->map().segment_of(m.sensor_id)) {
       ++samples_ignored;  // not ours, or an unknown sensor of a subject not seen yet
       return;
     }
@@ -139,7 +140,7 @@ struct FusionNode::Impl {
       c.rejected = s.fusion.rejected();
       c.frames = s.frames_written;
       c.frames_incomplete = s.fusion.frames_incomplete();
-      c.calibrations = s.calibrations_published;
+      c.calibrations = s.published_calibration_sequence;
       c.calibrated = s.fusion.calibration().has_value();
       c.state = to_message(s.fusion.state());
     }
@@ -185,20 +186,19 @@ struct FusionNode::Impl {
 FusionNode::FusionNode(bus::Participant& participant, BodyModel model, SensorMap sensors, FusionNodeParams params,
                        Clock clock)
     : impl_(std::make_unique<Impl>()), params_(std::move(params)) {
-  if (auto why = twistmocap::validate(model)) throw std::invalid_argument("fusion node: body model: " + *why);
-  if (sensors.size() == 0) throw std::invalid_argument("fusion node: the sensor map is empty");
-  if (!(params_.status_period_s > 0.0)) throw std::invalid_argument("fusion node: status period must be > 0 s");
-  if (!(params_.assembler.frame_rate_hz > 0.0)) throw std::invalid_argument("fusion node: frame rate must be > 0 Hz");
+  // Seconds → ns needs a finite positive value; SubjectFusion checks the rest (model, map, rate).
+  if (!(params_.status_period_s > 0.0) || !std::isfinite(params_.status_period_s))
+    throw std::invalid_argument("fusion node: status period must be > 0 s");
   Impl& I = *impl_;
-  I.model = std::move(model);
-  I.map = sensors;
   I.params = params_;
   I.clock = std::move(clock);
-  I.subject_params.assembler = params_.assembler;
-  I.subject_params.calibrator = params_.calibrator;
-  I.subject_params.solver = params_.solver;
-  I.subject_params.auto_calibrate = params_.auto_calibrate;
-  I.subject_params.status_period_ns = static_cast<std::int64_t>(params_.status_period_s * 1e9);
+  SubjectFusionParams sp;
+  sp.assembler = params_.assembler;
+  sp.calibrator = params_.calibrator;
+  sp.solver = params_.solver;
+  sp.auto_calibrate = params_.auto_calibrate;
+  sp.status_period_ns = static_cast<std::int64_t>(params_.status_period_s * 1e9);
+  I.fresh_subject.emplace(model, sensors, sp);
 
   bus::WriterOptions sk;
   sk.ownership_strength = params_.ownership_strength;

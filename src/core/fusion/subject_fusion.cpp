@@ -16,6 +16,7 @@ std::vector<SensorId> mapped_sensors(const SensorMap& map) {
   return out;
 }
 
+// Runs in the member initialisers, before the frame assembler divides by the frame rate.
 const SensorMap& checked(const BodyModel& model, const SensorMap& map, const SubjectFusionParams& p) {
   if (auto why = validate(model)) throw std::invalid_argument("subject fusion: body model: " + *why);
   if (map.size() == 0) throw std::invalid_argument("subject fusion: the sensor map is empty");
