@@ -44,12 +44,30 @@ QosSpec qos_spec(QosProfile profile) {
       q.reliability = Reliability::Reliable;
       q.history_depth = 8;
       break;
+    case QosProfile::Ros2Tf:
+      q.reliability = Reliability::Reliable;
+      q.history_depth = 100;
+      break;
+    case QosProfile::Ros2TfStatic:
+    case QosProfile::Ros2Latched:
+      q.reliability = Reliability::Reliable;
+      q.durability = Durability::TransientLocal;
+      q.history_depth = 1;
+      break;
+    case QosProfile::Ros2Reliable:
+      q.reliability = Reliability::Reliable;
+      q.history_depth = 10;
+      break;
+    case QosProfile::Ros2SensorData:
+      q.reliability = Reliability::BestEffort;
+      q.history_depth = 5;
+      break;
   }
   return q;
 }
 
 namespace {
-constexpr std::array<std::pair<QosProfile, std::string_view>, 7> kNames = {{
+constexpr std::array<std::pair<QosProfile, std::string_view>, 12> kNames = {{
     {QosProfile::ImuStream, "imu_stream"},
     {QosProfile::SkeletonWriter, "skeleton_writer"},
     {QosProfile::SkeletonBestEffort, "skeleton_best_effort"},
@@ -57,6 +75,11 @@ constexpr std::array<std::pair<QosProfile, std::string_view>, 7> kNames = {{
     {QosProfile::CalibrationLatched, "calibration_latched"},
     {QosProfile::CommandQueue, "command_queue"},
     {QosProfile::StatusLatched, "status_latched"},
+    {QosProfile::Ros2Tf, "ros2_tf"},
+    {QosProfile::Ros2TfStatic, "ros2_tf_static"},
+    {QosProfile::Ros2Reliable, "ros2_reliable"},
+    {QosProfile::Ros2Latched, "ros2_latched"},
+    {QosProfile::Ros2SensorData, "ros2_sensor_data"},
 }};
 }  // namespace
 

@@ -160,12 +160,28 @@ class FakeParticipant final : public bus::Participant {
   std::unique_ptr<bus::Reader<bus::Calibration>> create_reader(const bus::ReaderOptions<bus::Calibration>& o, bus::TypeTag<bus::Calibration>) override { return reader(o); }
   std::unique_ptr<bus::Reader<bus::Command>> create_reader(const bus::ReaderOptions<bus::Command>& o, bus::TypeTag<bus::Command>) override { return reader(o); }
   std::unique_ptr<bus::Reader<bus::Status>> create_reader(const bus::ReaderOptions<bus::Status>& o, bus::TypeTag<bus::Status>) override { return reader(o); }
+#define TWISTMOCAP_FAKE_ROS2(T)                                                                                    \
+  std::unique_ptr<bus::Writer<bus::ros2::T>> create_writer(const bus::WriterOptions& o, bus::TypeTag<bus::ros2::T>) \
+      override {                                                                                                   \
+    return writer<bus::ros2::T>(o);                                                                                \
+  }                                                                                                                \
+  std::unique_ptr<bus::Reader<bus::ros2::T>> create_reader(const bus::ReaderOptions<bus::ros2::T>& o,             \
+                                                           bus::TypeTag<bus::ros2::T>) override {                 \
+    return reader(o);                                                                                              \
+  }
+  TWISTMOCAP_FAKE_ROS2(TFMessage)
+  TWISTMOCAP_FAKE_ROS2(JointState)
+  TWISTMOCAP_FAKE_ROS2(String)
+  TWISTMOCAP_FAKE_ROS2(Imu)
+#undef TWISTMOCAP_FAKE_ROS2
 
  private:
   std::string name_ = "fake";
   std::tuple<std::map<std::string, Channel<bus::ImuSample>>, std::map<std::string, Channel<bus::Skeleton>>,
              std::map<std::string, Channel<bus::Calibration>>, std::map<std::string, Channel<bus::Command>>,
-             std::map<std::string, Channel<bus::Status>>>
+             std::map<std::string, Channel<bus::Status>>, std::map<std::string, Channel<bus::ros2::TFMessage>>,
+             std::map<std::string, Channel<bus::ros2::JointState>>, std::map<std::string, Channel<bus::ros2::String>>,
+             std::map<std::string, Channel<bus::ros2::Imu>>>
       channels_;
 };
 

@@ -17,6 +17,7 @@
 #include "twistmocap/bus/endpoint.hpp"
 #include "twistmocap/bus/messages.hpp"
 #include "twistmocap/bus/options.hpp"
+#include "twistmocap/bus/ros2_messages.hpp"
 #include "twistmocap/bus/topics.hpp"
 
 namespace twistmocap::bus {
@@ -35,7 +36,8 @@ class Participant {
   virtual int domain_id() const = 0;
   virtual const std::string& name() const = 0;
 
-  /// T is one of ImuSample, Skeleton, Calibration, Command, Status. Throws BusError.
+  /// T is one of ImuSample, Skeleton, Calibration, Command, Status, or a ROS 2 type
+  /// (ros2::TFMessage, ros2::JointState, ros2::String, ros2::Imu). Throws BusError.
   template <class T>
   std::unique_ptr<Writer<T>> make_writer(const WriterOptions& options = {}) {
     return create_writer(options, TypeTag<T>{});
@@ -56,6 +58,17 @@ class Participant {
   virtual std::unique_ptr<Reader<Calibration>> create_reader(const ReaderOptions<Calibration>&, TypeTag<Calibration>) = 0;
   virtual std::unique_ptr<Reader<Command>> create_reader(const ReaderOptions<Command>&, TypeTag<Command>) = 0;
   virtual std::unique_ptr<Reader<Status>> create_reader(const ReaderOptions<Status>&, TypeTag<Status>) = 0;
+  virtual std::unique_ptr<Writer<ros2::TFMessage>> create_writer(const WriterOptions&, TypeTag<ros2::TFMessage>) = 0;
+  virtual std::unique_ptr<Writer<ros2::JointState>> create_writer(const WriterOptions&, TypeTag<ros2::JointState>) = 0;
+  virtual std::unique_ptr<Writer<ros2::String>> create_writer(const WriterOptions&, TypeTag<ros2::String>) = 0;
+  virtual std::unique_ptr<Writer<ros2::Imu>> create_writer(const WriterOptions&, TypeTag<ros2::Imu>) = 0;
+  virtual std::unique_ptr<Reader<ros2::TFMessage>> create_reader(const ReaderOptions<ros2::TFMessage>&,
+                                                                 TypeTag<ros2::TFMessage>) = 0;
+  virtual std::unique_ptr<Reader<ros2::JointState>> create_reader(const ReaderOptions<ros2::JointState>&,
+                                                                  TypeTag<ros2::JointState>) = 0;
+  virtual std::unique_ptr<Reader<ros2::String>> create_reader(const ReaderOptions<ros2::String>&,
+                                                              TypeTag<ros2::String>) = 0;
+  virtual std::unique_ptr<Reader<ros2::Imu>> create_reader(const ReaderOptions<ros2::Imu>&, TypeTag<ros2::Imu>) = 0;
 };
 
 /// Creates a participant of options.vendor (or default_vendor()) after validate(options).

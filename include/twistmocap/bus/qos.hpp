@@ -17,6 +17,12 @@ enum class QosProfile : std::uint8_t {
   CalibrationLatched,  ///< reliable, keep last 1, transient local (late joiners get it)
   CommandQueue,        ///< reliable, keep last 8, volatile
   StatusLatched,       ///< reliable, keep last 1, transient local
+  // ROS 2 (ROS2-NOTES.md "QoS ROS 2 uses")
+  Ros2Tf,              ///< rt/tf: reliable, volatile, keep last 100
+  Ros2TfStatic,        ///< rt/tf_static: reliable, transient local, keep last 1
+  Ros2Reliable,        ///< rclcpp QoS(10): reliable, volatile, keep last 10 (joint_states)
+  Ros2Latched,         ///< reliable, transient local, keep last 1 (robot_description)
+  Ros2SensorData,      ///< SensorDataQoS: best effort, volatile, keep last 5 (imu/data)
 };
 
 enum class Reliability : std::uint8_t { BestEffort, Reliable };
