@@ -2,6 +2,6 @@
 #   twistmocap_bus  — messages, QoS table, options, Participant/Writer/Reader interfaces.
 #                     Nodes link this (and can be tested against any Participant).
 # The factory make_participant() is twistmocap_dds, in src/backends (it links both backends).
-add_library(twistmocap_bus STATIC qos.cpp topics.cpp options.cpp)
+add_library(twistmocap_bus STATIC qos.cpp topics.cpp options.cpp ros2_names.cpp)
 target_include_directories(twistmocap_bus PUBLIC ${PROJECT_SOURCE_DIR}/include)
 target_link_libraries(twistmocap_bus PUBLIC twistmocap_core PRIVATE twistmocap_warnings)

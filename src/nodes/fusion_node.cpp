@@ -71,7 +71,9 @@ struct FusionNode::Impl {
   void publish_calibration_if_changed(Subject& s) {
     if (s.fusion.calibration_sequence() == s.published_calibration_sequence) return;
     s.published_calibration_sequence = s.fusion.calibration_sequence();
-    calibration_writer->write(calibration_message(s.fusion, s.origin, clock()));
+    const bus::Calibration c = calibration_message(s.fusion, s.origin, clock());
+    calibration_writer->write(c);
+    if (params.on_calibration) params.on_calibration(c);
   }
 
   void handle_command(const bus::Command& c) {
@@ -113,6 +115,7 @@ struct FusionNode::Impl {
       skeleton.fusion_publish_stamp_ns = clock();
       if (skeleton_writer->write(skeleton)) ++s.frames_written;
       else ++write_failures;
+      if (params.on_skeleton) params.on_skeleton(skeleton);
     }
     if (s.fusion.status_due(now)) {
       status_writer->write(status_message(s.fusion, s.origin, now, s.frames_written));
@@ -246,6 +249,8 @@ void FusionNode::stop() {
 void FusionNode::join() {
   if (thread_.joinable() && thread_.get_id() != std::this_thread::get_id()) thread_.join();
 }
+
+void FusionNode::offer(const bus::ImuSample& sample) { impl_->enqueue(impl_->samples_in, sample); }
 
 FusionCounters FusionNode::counters() const {
   std::lock_guard lock(impl_->counters_mutex);

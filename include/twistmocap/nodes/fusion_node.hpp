@@ -47,6 +47,10 @@ struct FusionNodeParams {
   std::vector<std::uint32_t> subjects;
   /// Topic names (empty: the standard ones; tests use unique names).
   std::string imu_topic, skeleton_topic, calibration_topic, command_topic, status_topic;
+  /// Called on the fusion's loop thread after each Skeleton / Calibration written (e.g. the
+  /// ROS 2 bridge in the same process: no extra DDS hop). Must not block.
+  std::function<void(const bus::Skeleton&)> on_skeleton;
+  std::function<void(const bus::Calibration&)> on_calibration;
 };
 
 /// What the node did, per subject (for tests, the CLI's exit summary, bench).
@@ -85,6 +89,9 @@ class FusionNode {
   void spin_once();
   void start();
   void stop();
+  /// Offers a sample as if it had arrived on the IMU topic (thread-safe; e.g. ROS 2 Imu input
+  /// converted in the same process). Validated and counted like any other.
+  void offer(const bus::ImuSample& sample);
   void join();
 
   FusionCounters counters() const;
