@@ -42,3 +42,6 @@ twistmocap_dds_test(dds_process_test OWN_MAIN DOMAIN 104 LABELS "dds;cross_vendo
 
 # Third-party tools on the wire (tshark, tcpdump); skipped without capture rights.
 twistmocap_dds_test(dds_wire_test DOMAIN 103 LABELS "dds;cross_vendor" SOURCES wire_test.cpp)
+
+# ROS 2 types on the wire, every vendor pair: values, large samples, late joiners, ROS QoS.
+twistmocap_dds_test(dds_ros2_wire_test DOMAIN 105 LABELS "dds;cross_vendor;ros2" SOURCES ros2_wire_test.cpp)

@@ -31,28 +31,42 @@ struct WriterSetup {
   std::string topic_name;
   bus::QosSpec qos;
   std::int32_t ownership_strength = 0;
+  /// ROS-facing (bus::is_ros2): USER_DATA below, and Fast DDS data sharing off (as rmw).
+  bool ros2 = false;
+  /// USER_DATA of the endpoint: "typehash=<RIHS01_…>;" on ROS topics (as rmw does), else empty.
+  std::string user_data;
 };
 
 /// What the neutral reader options resolve to.
 struct ReaderSetup {
   std::string topic_name;
   bus::QosSpec qos;
+  bool ros2 = false;
+  std::string user_data;
 };
 
 inline std::string resolve_topic(const std::string& requested, bus::Topic topic) {
   return requested.empty() ? std::string(bus::topic_name(topic)) : requested;
 }
 
+/// The USER_DATA rmw (Iron, Jazzy) puts on an endpoint of a ROS topic: its type's hash, the
+/// same whatever the topic's name (rt/tf_static carries the TFMessage hash).
+inline std::string ros2_user_data(bus::Topic topic) {
+  return bus::is_ros2(topic) ? "typehash=" + std::string(bus::ros2_type_hash(topic)) + ";" : std::string();
+}
+
 template <class Bus>
 WriterSetup writer_setup(const bus::WriterOptions& o) {
-  return {resolve_topic(o.topic_name, bus::TopicTraits<Bus>::topic),
-          bus::qos_spec(o.qos.value_or(bus::TopicTraits<Bus>::writer_qos)), o.ownership_strength};
+  constexpr bus::Topic topic = bus::TopicTraits<Bus>::topic;
+  return {resolve_topic(o.topic_name, topic), bus::qos_spec(o.qos.value_or(bus::TopicTraits<Bus>::writer_qos)),
+          o.ownership_strength, bus::is_ros2(topic), ros2_user_data(topic)};
 }
 
 template <class Bus>
 ReaderSetup reader_setup(const bus::ReaderOptions<Bus>& o) {
-  return {resolve_topic(o.topic_name, bus::TopicTraits<Bus>::topic),
-          bus::qos_spec(o.qos.value_or(bus::TopicTraits<Bus>::reader_qos))};
+  constexpr bus::Topic topic = bus::TopicTraits<Bus>::topic;
+  return {resolve_topic(o.topic_name, topic), bus::qos_spec(o.qos.value_or(bus::TopicTraits<Bus>::reader_qos)),
+          bus::is_ros2(topic), ros2_user_data(topic)};
 }
 
 template <class Bus, class VendorWriter>
@@ -63,8 +77,15 @@ class Writer final : public bus::Writer<Bus> {
       : setup_(writer_setup<Bus>(o)), vendor_(std::move(core), setup_, match_) {}
 
   bool write(const Bus& sample) override { return vendor_.write(sample); }
-  bool dispose(const bus::InstanceKey& key) override { return vendor_.dispose(keyed<Bus>(key)); }
-  bool unregister(const bus::InstanceKey& key) override { return vendor_.unregister(keyed<Bus>(key)); }
+  // A keyless (ROS 2) topic has no instance to dispose or unregister.
+  bool dispose(const bus::InstanceKey& key) override {
+    if constexpr (kHasKey<Bus>) return vendor_.dispose(keyed<Bus>(key));
+    return false;
+  }
+  bool unregister(const bus::InstanceKey& key) override {
+    if constexpr (kHasKey<Bus>) return vendor_.unregister(keyed<Bus>(key));
+    return false;
+  }
   std::size_t matched_count() const override { return match_.get(); }
   bool wait_for_matched(std::size_t count, std::chrono::milliseconds timeout) override {
     return match_.wait_for(count, timeout);

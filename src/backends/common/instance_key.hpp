@@ -1,6 +1,6 @@
 #pragma once
 // Private to the backends: which fields of a bus value form its DDS key, in one place.
-// subject_id on every topic, and sensor_id on the imu topic.
+// subject_id on each of our topics, and sensor_id on the imu topic; none on the ROS 2 topics.
 
 #include <type_traits>
 
@@ -9,12 +9,18 @@
 
 namespace twistmocap::backends::common {
 
+/// Our types are keyed by subject_id; the ROS 2 types have no key (one instance per topic).
+template <class Bus>
+inline constexpr bool kHasKey = requires(const Bus& b) { b.subject_id; };
+
 template <class Bus>
 inline constexpr bool kHasSensorKey = std::is_same_v<Bus, bus::ImuSample>;
 
+/// {0, 0} for the keyless ROS types.
 template <class Bus>
 bus::InstanceKey key_of(const Bus& sample) {
-  bus::InstanceKey k{sample.subject_id, 0};
+  bus::InstanceKey k;
+  if constexpr (kHasKey<Bus>) k.subject_id = sample.subject_id;
   if constexpr (kHasSensorKey<Bus>) k.sensor_id = sample.sensor_id;
   return k;
 }
@@ -23,7 +29,7 @@ bus::InstanceKey key_of(const Bus& sample) {
 template <class Bus>
 Bus keyed(const bus::InstanceKey& key) {
   Bus b{};
-  b.subject_id = key.subject_id;
+  if constexpr (kHasKey<Bus>) b.subject_id = key.subject_id;
   if constexpr (kHasSensorKey<Bus>) b.sensor_id = key.sensor_id;
   return b;
 }

@@ -9,7 +9,6 @@
 #include <string>
 
 #include "backends/common/endpoints.hpp"
-#include "twistmocap/bus/error.hpp"
 #include "twistmocap/bus/participant.hpp"
 
 namespace twistmocap::backends::common {
@@ -39,22 +38,11 @@ class Participant final : public bus::Participant {
   TWISTMOCAP_ENDPOINTS(Calibration)
   TWISTMOCAP_ENDPOINTS(Command)
   TWISTMOCAP_ENDPOINTS(Status)
+  TWISTMOCAP_ENDPOINTS(ros2::TFMessage)
+  TWISTMOCAP_ENDPOINTS(ros2::JointState)
+  TWISTMOCAP_ENDPOINTS(ros2::String)
+  TWISTMOCAP_ENDPOINTS(ros2::Imu)
 #undef TWISTMOCAP_ENDPOINTS
-  // ROS 2 types: not wired to the vendors yet.
-#define TWISTMOCAP_NOT_YET(T)                                                                                 \
-  std::unique_ptr<bus::Writer<bus::ros2::T>> create_writer(const bus::WriterOptions&, bus::TypeTag<bus::ros2::T>) \
-      override {                                                                                              \
-    throw bus::BusError("ROS 2 type " #T " not supported by this backend yet");                              \
-  }                                                                                                           \
-  std::unique_ptr<bus::Reader<bus::ros2::T>> create_reader(const bus::ReaderOptions<bus::ros2::T>&,          \
-                                                           bus::TypeTag<bus::ros2::T>) override {            \
-    throw bus::BusError("ROS 2 type " #T " not supported by this backend yet");                              \
-  }
-  TWISTMOCAP_NOT_YET(TFMessage)
-  TWISTMOCAP_NOT_YET(JointState)
-  TWISTMOCAP_NOT_YET(String)
-  TWISTMOCAP_NOT_YET(Imu)
-#undef TWISTMOCAP_NOT_YET
 
  private:
   bus::BusOptions options_;

@@ -6,6 +6,7 @@
 
 #include <dds/dds.h>
 
+#include <algorithm>
 #include <cctype>
 #include <cstdlib>
 #include <fstream>
@@ -24,6 +25,7 @@
 #include "Status.h"
 #include "backends/common/participant.hpp"
 #include "backends/cyclone/convert.hpp"
+#include "backends/cyclone/convert_ros2.hpp"
 #include "backends/cyclone/factory.hpp"
 #include "twistmocap/bus/error.hpp"
 
@@ -218,13 +220,44 @@ TWISTMOCAP_CYCLONE_WIRE(Calibration)
 TWISTMOCAP_CYCLONE_WIRE(Command)
 TWISTMOCAP_CYCLONE_WIRE(Status)
 #undef TWISTMOCAP_CYCLONE_WIRE
+#define TWISTMOCAP_CYCLONE_ROS2_WIRE(T, CType)                                 \
+  template <>                                                                  \
+  struct WireOf<bus::ros2::T> {                                                \
+    using Wire = CType;                                                        \
+    static constexpr const dds_topic_descriptor_t* descriptor = &CType##_desc; \
+  };
+TWISTMOCAP_CYCLONE_ROS2_WIRE(TFMessage, tf2_msgs_msg_dds__TFMessage_)
+TWISTMOCAP_CYCLONE_ROS2_WIRE(JointState, sensor_msgs_msg_dds__JointState_)
+TWISTMOCAP_CYCLONE_ROS2_WIRE(String, std_msgs_msg_dds__String_)
+TWISTMOCAP_CYCLONE_ROS2_WIRE(Imu, sensor_msgs_msg_dds__Imu_)
+#undef TWISTMOCAP_CYCLONE_ROS2_WIRE
 
-/// Invalid samples and instance lookups fill only the key fields of a Wire.
+/// Invalid samples and instance lookups fill only the key fields of a Wire (nothing at all on
+/// a keyless ROS topic: its strings may be null there).
 template <class Bus, class Wire>
 bus::InstanceKey key_of_wire(const Wire& w) {
-  Bus b;
-  from_wire(w, b);
-  return common::key_of(b);
+  if constexpr (!common::kHasKey<Bus>) {
+    return {};
+  } else {
+    Bus b;
+    from_wire(w, b);
+    return common::key_of(b);
+  }
+}
+
+/// A ROS value's C struct points into scratch arrays (convert_ros2.hpp); ours need none.
+template <class Bus, class Wire>
+void fill_wire(const Bus& b, Wire& w, WriteScratch& scratch) {
+  if constexpr (requires { to_wire(b, w, scratch); })
+    to_wire(b, w, scratch);
+  else
+    to_wire(b, w);
+}
+
+/// What a ROS-facing endpoint announces, as rmw_cyclonedds does: the type hash in USER_DATA.
+template <class Setup>
+void apply_ros2(const Setup& setup, dds_qos_t* q) {
+  if (setup.ros2) dds_qset_userdata(q, setup.user_data.data(), setup.user_data.size());
 }
 
 class Core {
@@ -277,6 +310,7 @@ class CycloneWriter {
     QosHandle qos;
     apply_common(setup.qos, qos.q);
     dds_qset_ownership_strength(qos.q, setup.ownership_strength);
+    apply_ros2(setup, qos.q);
     if (setup.qos.durability == bus::Durability::TransientLocal)
       // DDS-NOTES: without this Cyclone replays only one sample per instance to late joiners.
       dds_qset_durability_service(qos.q, 0, DDS_HISTORY_KEEP_LAST, setup.qos.history_depth,
@@ -298,7 +332,8 @@ class CycloneWriter {
   template <class Operation>
   bool succeeded(Operation operation, const Bus& b) {
     Wire w{};
-    to_wire(b, w);
+    WriteScratch scratch;
+    fill_wire(b, w, scratch);
     return operation(writer_.get(), &w) == DDS_RETCODE_OK;
   }
   static void on_publication_matched(dds_entity_t, const dds_publication_matched_status_t s, void* arg) {
@@ -324,10 +359,11 @@ class CycloneReader {
   using Wire = typename WireOf<Bus>::Wire;
 
   CycloneReader(std::shared_ptr<Core> core, const common::ReaderSetup& setup, common::ReaderState<Bus>& state)
-      : core_(std::move(core)), state_(state), buffer_(kBatch) {
+      : core_(std::move(core)), state_(state) {
     topic_.reset(make_topic(*core_, WireOf<Bus>::descriptor, setup.topic_name));
     QosHandle qos;
     apply_common(setup.qos, qos.q);
+    apply_ros2(setup, qos.q);
     ListenerHandle listener(this);
     dds_lset_data_available(listener.l, &CycloneReader::on_data_available);
     dds_lset_subscription_matched(listener.l, &CycloneReader::on_subscription_matched);
@@ -347,16 +383,18 @@ class CycloneReader {
   static void on_data_available(dds_entity_t reader, void* arg) {
     static_cast<CycloneReader*>(arg)->drain(reader);
   }
+  // Loaned samples (null buffers): Cyclone owns whatever strings and sequences they hold,
+  // and gets them back with dds_return_loan — nothing to free here, nothing leaks.
   void drain(dds_entity_t reader) {
-    std::lock_guard lock(buffer_mutex_);
+    std::lock_guard lock(drain_mutex_);  // one drain at a time keeps the delivery order
     void* ptrs[kBatch];
     dds_sample_info_t infos[kBatch];
-    for (std::size_t i = 0; i < kBatch; ++i) ptrs[i] = &buffer_[i];
     for (;;) {
+      std::fill(std::begin(ptrs), std::end(ptrs), nullptr);
       const dds_return_t n = dds_take(reader, ptrs, infos, kBatch, kBatch);
       if (n <= 0) break;
       for (dds_return_t i = 0; i < n; ++i) {
-        const Wire& w = buffer_[static_cast<std::size_t>(i)];
+        const Wire& w = *static_cast<const Wire*>(ptrs[i]);
         if (infos[i].valid_data) {
           Bus b;
           from_wire(w, b);
@@ -365,6 +403,7 @@ class CycloneReader {
           state_.instance_changed(*change, key_of_wire<Bus>(w));
         }
       }
+      dds_return_loan(reader, ptrs, n);
       if (static_cast<std::size_t>(n) < kBatch) break;
     }
   }
@@ -372,9 +411,11 @@ class CycloneReader {
     state(arg).subscription_matched(s.current_count, s.total_count);
   }
   static void on_deadline_missed(dds_entity_t reader, const dds_requested_deadline_missed_status_t s, void* arg) {
-    Wire w{};
     bus::InstanceKey key;
-    if (dds_instance_get_key(reader, s.last_instance_handle, &w) == DDS_RETCODE_OK) key = key_of_wire<Bus>(w);
+    if constexpr (common::kHasKey<Bus>) {  // keyless (ROS) types: one instance, key {0, 0}
+      Wire w{};
+      if (dds_instance_get_key(reader, s.last_instance_handle, &w) == DDS_RETCODE_OK) key = key_of_wire<Bus>(w);
+    }
     state(arg).deadline_missed(key, s.total_count);
   }
   static void on_liveliness_changed(dds_entity_t, const dds_liveliness_changed_status_t s, void* arg) {
@@ -389,8 +430,7 @@ class CycloneReader {
 
   std::shared_ptr<Core> core_;
   common::ReaderState<Bus>& state_;
-  std::mutex buffer_mutex_;
-  std::vector<Wire> buffer_;
+  std::mutex drain_mutex_;
   Entity topic_;
   Entity reader_;  // deleted first, as the writer's
 };

@@ -27,6 +27,7 @@
 #include <optional>
 #include <mutex>
 #include <string>
+#include <vector>
 
 #include "CalibrationPubSubTypes.h"
 #include "CommandPubSubTypes.h"
@@ -35,6 +36,11 @@
 #include "StatusPubSubTypes.h"
 #include "backends/common/participant.hpp"
 #include "backends/fastdds/convert.hpp"
+#include "backends/fastdds/convert_ros2.hpp"
+#include "sensor_msgs/msg/ImuPubSubTypes.h"
+#include "sensor_msgs/msg/JointStatePubSubTypes.h"
+#include "std_msgs/msg/StringPubSubTypes.h"
+#include "tf2_msgs/msg/TFMessagePubSubTypes.h"
 #include "backends/fastdds/factory.hpp"
 #include "twistmocap/bus/error.hpp"
 
@@ -251,6 +257,26 @@ TWISTMOCAP_FAST_WIRE(Calibration)
 TWISTMOCAP_FAST_WIRE(Command)
 TWISTMOCAP_FAST_WIRE(Status)
 #undef TWISTMOCAP_FAST_WIRE
+#define TWISTMOCAP_FAST_ROS2_WIRE(T, Ns, Type) \
+  template <>                                  \
+  struct WireOf<bus::ros2::T> {                \
+    using Wire = Ns::Type;                     \
+    using PubSub = Ns::Type##PubSubType;       \
+  };
+TWISTMOCAP_FAST_ROS2_WIRE(TFMessage, tf2_msgs::msg::dds_, TFMessage_)
+TWISTMOCAP_FAST_ROS2_WIRE(JointState, sensor_msgs::msg::dds_, JointState_)
+TWISTMOCAP_FAST_ROS2_WIRE(String, std_msgs::msg::dds_, String_)
+TWISTMOCAP_FAST_ROS2_WIRE(Imu, sensor_msgs::msg::dds_, Imu_)
+#undef TWISTMOCAP_FAST_ROS2_WIRE
+
+/// What a ROS-facing endpoint does as rmw_fastrtps does: data sharing off, the type hash in
+/// USER_DATA.
+template <class Qos, class Setup>
+void apply_ros2(const Setup& setup, Qos& qos) {
+  if (!setup.ros2) return;
+  qos.data_sharing().off();
+  qos.user_data().data_vec(std::vector<rtps::octet>(setup.user_data.begin(), setup.user_data.end()));
+}
 
 /// Owns the participant and the entities shared by all endpoints. Endpoints hold a
 /// shared_ptr to it, so it is destroyed after the last of them.
@@ -346,6 +372,7 @@ class FastWriter {
     dds::DataWriterQos qos = core_->publisher()->get_default_datawriter_qos();
     apply_common(setup.qos, qos);
     qos.ownership_strength().value = static_cast<std::uint32_t>(setup.ownership_strength);
+    apply_ros2(setup, qos);
     // Readers acknowledge on a heartbeat, and Fast DDS piggybacks few: with its 3 s default a
     // wait_for_acknowledgments lasts up to 3 s. We take Cyclone's 100 ms, unless the user's
     // profile sets a period.
@@ -418,6 +445,7 @@ class FastReader {
     dds::Topic* topic = core_->acquire_topic<typename WireOf<Bus>::PubSub>(topic_name_);
     dds::DataReaderQos qos = core_->subscriber()->get_default_datareader_qos();
     apply_common(setup.qos, qos);
+    apply_ros2(setup, qos);
     reader_ = core_->subscriber()->create_datareader(topic, qos, &listener_, dds::StatusMask::all());
     if (reader_ == nullptr) {
       core_->release_topic(topic_name_);
