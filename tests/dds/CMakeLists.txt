@@ -45,3 +45,8 @@ twistmocap_dds_test(dds_wire_test DOMAIN 103 LABELS "dds;cross_vendor" SOURCES w
 
 # ROS 2 types on the wire, every vendor pair: values, large samples, late joiners, ROS QoS.
 twistmocap_dds_test(dds_ros2_wire_test DOMAIN 105 LABELS "dds;cross_vendor;ros2" SOURCES ros2_wire_test.cpp)
+# What discovery shows of our ROS endpoints (type names, USER_DATA type hash), both vendors,
+# read with Cyclone's builtin topics.
+find_package(CycloneDDS REQUIRED)
+twistmocap_dds_test(dds_ros2_discovery_test DOMAIN 106 LABELS "dds;cross_vendor;ros2" SOURCES ros2_discovery_test.cpp)
+target_link_libraries(dds_ros2_discovery_test PRIVATE CycloneDDS::ddsc)
