@@ -146,6 +146,49 @@ TEST_P(Ros2Wire, String100KBRoundTripIsExact) {
       1);
 }
 
+// Written once (no repetition to hide a loss) as the first sample of a fresh writer, right
+// after both sides matched, on robot_description's QoS (Ros2Latched): strings of 2, 5 and 17
+// UDP fragments (64 KB each from Fast DDS).
+TEST_P(Ros2Wire, LargeLatchedStringsWrittenOnceArrive) {
+  auto pw = writer_side();
+  auto pr = reader_side();
+  const std::size_t sizes[] = {100 * 1024, 300 * 1024, 1024 * 1024};
+  for (std::size_t k = 0; k < std::size(sizes); ++k) {
+    const auto topic = ros_topic("large_once");
+    Collector<ros2::String> got;
+    auto reader = pr->make_reader<ros2::String>(got.options(topic));
+    auto writer = pw->make_writer<ros2::String>(writer_options(topic));
+    ASSERT_TRUE(writer->wait_for_matched(1, kTimeout));
+    ASSERT_TRUE(reader->wait_for_matched(1, kTimeout));
+    const auto text = make_text(static_cast<int>(k), sizes[k]);
+    ASSERT_TRUE(writer->write(text));
+    ASSERT_TRUE(got.wait_samples(1, kTimeout)) << sizes[k] << " bytes written once did not arrive";
+    EXPECT_TRUE(got.samples().front() == text) << sizes[k] << " bytes differ";
+  }
+}
+
+// The same sizes once each on a volatile reliable stream (Ros2Reliable) that already carries
+// samples. (A volatile reader may miss a writer's very first sample: see apply_ros2_writer in
+// backends/fastdds/participant.cpp.)
+TEST_P(Ros2Wire, LargeStringsWrittenOnceOnAStreamArrive) {
+  const auto topic = ros_topic("large_stream");
+  auto pw = writer_side();
+  auto pr = reader_side();
+  Collector<ros2::String> got;
+  auto reader = pr->make_reader<ros2::String>(got.options(topic, QosProfile::Ros2Reliable));
+  WriterOptions wo = writer_options(topic);
+  wo.qos = QosProfile::Ros2Reliable;
+  auto writer = pw->make_writer<ros2::String>(wo);
+  ASSERT_TRUE(publish_until<ros2::String>(*writer, got, [](int i) { return make_text(i, 100); }, at_least(1)));
+  const std::size_t sizes[] = {100 * 1024, 300 * 1024, 1024 * 1024};
+  for (std::size_t k = 0; k < std::size(sizes); ++k) {
+    const auto text = make_text(1000 + static_cast<int>(k), sizes[k]);
+    ASSERT_TRUE(writer->write(text));
+    EXPECT_TRUE(got.wait_until([&](const auto& samples, const auto&) { return !samples.empty() && samples.back() == text; }, kTimeout))
+        << sizes[k] << " bytes written once did not arrive";
+  }
+}
+
 TEST_P(Ros2Wire, EmptyMessagesRoundTrip) {
   round_trip<ros2::JointState>(
       "empty_joint_states",

@@ -278,6 +278,17 @@ void apply_ros2(const Setup& setup, Qos& qos) {
   qos.user_data().data_vec(std::vector<rtps::octet>(setup.user_data.begin(), setup.user_data.end()));
 }
 
+/// ROS samples can be large (a URDF, many transforms). Measured (Cyclone trace): a volatile
+/// Cyclone 0.10 reader that has just matched takes the first heartbeat it gets as its starting
+/// point; the heartbeat Fast DDS 2.9 piggybacks after each fragment then makes it acknowledge
+/// and skip a writer's first sample of 3+ fragments (> ~130 KB; 300 KB: lost 3 times of 3).
+/// Without piggybacks (periodic heartbeats only, kHeartbeatPeriod) 1 of about 40 such first
+/// samples (100 KB - 1 MB) was still lost. Transient-local readers (robot_description,
+/// tf_static) were not affected either way.
+void apply_ros2_writer(const common::WriterSetup& setup, dds::DataWriterQos& qos) {
+  if (setup.ros2) qos.reliable_writer_qos().disable_heartbeat_piggyback = true;
+}
+
 /// Owns the participant and the entities shared by all endpoints. Endpoints hold a
 /// shared_ptr to it, so it is destroyed after the last of them.
 class Core {
@@ -373,6 +384,7 @@ class FastWriter {
     apply_common(setup.qos, qos);
     qos.ownership_strength().value = static_cast<std::uint32_t>(setup.ownership_strength);
     apply_ros2(setup, qos);
+    apply_ros2_writer(setup, qos);
     // Readers acknowledge on a heartbeat, and Fast DDS piggybacks few: with its 3 s default a
     // wait_for_acknowledgments lasts up to 3 s. We take Cyclone's 100 ms, unless the user's
     // profile sets a period.
