@@ -29,14 +29,11 @@ std::vector<double> values(const dds_sequence_double& seq) {
   return seq._length == 0 ? std::vector<double>() : std::vector<double>(seq._buffer, seq._buffer + seq._length);
 }
 
-void to_wire(const bus::ros2::Time& in, builtin_interfaces_msg_dds__Time_& out) {
-  out.sec = in.sec;
-  out.nanosec = in.nanosec;
-}
-void from_wire(const builtin_interfaces_msg_dds__Time_& in, bus::ros2::Time& out) {
-  out.sec = in.sec;
-  out.nanosec = in.nanosec;
-}
+// Plain fields have the same names on both sides.
+#define COPY(f) out.f = in.f
+
+void to_wire(const bus::ros2::Time& in, builtin_interfaces_msg_dds__Time_& out) { COPY(sec); COPY(nanosec); }
+void from_wire(const builtin_interfaces_msg_dds__Time_& in, bus::ros2::Time& out) { COPY(sec); COPY(nanosec); }
 void to_wire(const bus::ros2::Header& in, std_msgs_msg_dds__Header_& out) {
   to_wire(in.stamp, out.stamp);
   out.frame_id = borrow(in.frame_id);
@@ -45,29 +42,11 @@ void from_wire(const std_msgs_msg_dds__Header_& in, bus::ros2::Header& out) {
   from_wire(in.stamp, out.stamp);
   out.frame_id = text(in.frame_id);
 }
-void to_wire(const bus::Vector3& in, geometry_msgs_msg_dds__Vector3_& out) {
-  out.x = in.x;
-  out.y = in.y;
-  out.z = in.z;
-}
-void from_wire(const geometry_msgs_msg_dds__Vector3_& in, bus::Vector3& out) {
-  out.x = in.x;
-  out.y = in.y;
-  out.z = in.z;
-}
+void to_wire(const bus::Vector3& in, geometry_msgs_msg_dds__Vector3_& out) { COPY(x); COPY(y); COPY(z); }
+void from_wire(const geometry_msgs_msg_dds__Vector3_& in, bus::Vector3& out) { COPY(x); COPY(y); COPY(z); }
 // Named fields on both sides: the wire order (x, y, z, w) is the IDL's business.
-void to_wire(const bus::Quaternion& in, geometry_msgs_msg_dds__Quaternion_& out) {
-  out.x = in.x;
-  out.y = in.y;
-  out.z = in.z;
-  out.w = in.w;
-}
-void from_wire(const geometry_msgs_msg_dds__Quaternion_& in, bus::Quaternion& out) {
-  out.x = in.x;
-  out.y = in.y;
-  out.z = in.z;
-  out.w = in.w;
-}
+void to_wire(const bus::Quaternion& in, geometry_msgs_msg_dds__Quaternion_& out) { COPY(x); COPY(y); COPY(z); COPY(w); }
+void from_wire(const geometry_msgs_msg_dds__Quaternion_& in, bus::Quaternion& out) { COPY(x); COPY(y); COPY(z); COPY(w); }
 void to_wire(const bus::ros2::TransformStamped& in, geometry_msgs_msg_dds__TransformStamped_& out) {
   to_wire(in.header, out.header);
   out.child_frame_id = borrow(in.child_frame_id);
