@@ -5,6 +5,7 @@
 
 #include "cli_enums.hpp"
 #include "twistmocap/bus/error.hpp"
+#include "twistmocap/bus/ros2_names.hpp"
 #include "twistmocap/io/error.hpp"
 
 namespace twistmocap::cli {
@@ -17,9 +18,10 @@ CLI::Option* add_vendor_option(CLI::App& sub, const std::string& flag, std::opti
 void add_bus_options(CLI::App& sub, BusCliOptions& o) {
   const std::string g = "DDS";
   add_vendor_option(sub, "--dds", o.vendor, "DDS vendor (default: $TWISTMOCAP_DDS, else fastdds)")->group(g);
-  sub.add_option("--domain", o.domain, "DDS domain id (0..232); processes must use the same one")
+  sub.add_option("--domain", o.domain,
+                 "DDS domain id (0..232); processes must use the same one (default: $ROS_DOMAIN_ID, as ROS 2 "
+                 "nodes use, else 0)")
       ->check(CLI::Range(0, 232))
-      ->capture_default_str()
       ->group(g);
   enum_names(sub.add_option("--discovery", o.discovery,
                             "localhost: loopback only, nothing leaves the host | subnet: multicast on --interface | "
@@ -34,7 +36,7 @@ void add_bus_options(CLI::App& sub, BusCliOptions& o) {
 bus::BusOptions to_bus_options(const BusCliOptions& o, const std::string& participant_name) try {
   bus::BusOptions b;
   b.vendor = o.vendor ? *o.vendor : bus::default_vendor();
-  b.domain_id = o.domain;
+  b.domain_id = o.domain ? *o.domain : bus::ros_domain_id_from_environment().value_or(0);
   b.discovery = o.discovery;
   b.interface_address = o.interface_address;
   b.peers = o.peers;

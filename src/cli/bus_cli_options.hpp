@@ -17,7 +17,7 @@ namespace twistmocap::cli {
 
 struct BusCliOptions {
   std::optional<bus::Vendor> vendor;  ///< nullopt: TWISTMOCAP_DDS, else fastdds
-  int domain = 0;
+  std::optional<int> domain;  ///< nullopt: $ROS_DOMAIN_ID (as ROS 2 does), else 0
   bus::Discovery discovery = bus::Discovery::Localhost;
   std::string interface_address;
   std::vector<std::string> peers;
