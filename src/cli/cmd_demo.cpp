@@ -16,6 +16,7 @@
 #include <filesystem>
 #include <map>
 #include <optional>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -27,6 +28,7 @@
 #include "commands.hpp"
 #include "signals.hpp"
 #include "twistmocap/bus/participant.hpp"
+#include "twistmocap/bus/ros2_names.hpp"
 #include "twistmocap/core/angles/inter_segment_angles.hpp"
 #include "twistmocap/core/angles/joint_angles.hpp"
 #include "twistmocap/core/metrics/accuracy.hpp"
@@ -48,6 +50,9 @@ struct DemoOptions {
   Placement placement = Placement::Random;
   std::uint64_t seed = 1;
   std::optional<int> domain;
+  bool ros2 = false;
+  bus::Discovery discovery = bus::Discovery::Localhost;
+  std::string interface_address;
   bool quiet = false;
   double min_range_deg = 10.0;
 };
@@ -143,23 +148,49 @@ int run_demo(const DemoOptions& o) {
   const bus::Vendor v_echo = o.echo_vendor.value_or(vendor);
   const auto motion = make_builtin_motion(o.motion);  // --motion is checked at parsing
   const double duration_s = motion->duration_s();
-  const int domain = o.domain.value_or(200 + static_cast<int>(::getpid() % 30));
+  // With --ros2 the default is the domain ROS 2 nodes use ($ROS_DOMAIN_ID, else 0), so that RViz or
+  // Foxglove started with defaults sees the subject; otherwise an isolated domain.
+  const int domain = o.domain ? *o.domain
+                     : o.ros2 ? bus::ros_domain_id_from_environment().value_or(0)
+                              : 200 + static_cast<int>(::getpid() % 30);
   const std::string d = std::to_string(domain);
   const std::string exe = self_executable();
   const std::string vi(bus::name(vendor)), vf(bus::name(v_fusion)), ve(bus::name(v_echo));
   const std::string source(name_in(kImuSourceNames, o.source)), placement(name_in(kPlacementNames, o.placement));
 
   fmt::print("twistmocap demo: motion '{}' ({:.0f} s, starts with the still N-pose and T-pose), {} sensors, "
-             "{} input{}\n  processes: imu ({}) → fusion ({}) → echo ({}), DDS domain {}, loopback only\n\n",
+             "{} input{}\n  processes: imu ({}) → fusion ({}) → echo ({}), DDS domain {}, {}\n",
              o.motion, duration_s, placement, source, o.source == nodes::ImuSource::Raw ? ", noise " + o.noise : "",
-             vi, vf, ve, domain);
+             vi, vf, ve, domain,
+             o.discovery == bus::Discovery::Localhost ? std::string("loopback only")
+                                                      : fmt::format("{} discovery on {}", bus::name(o.discovery),
+                                                                    o.interface_address));
+  if (o.ros2)
+    fmt::print("  ROS 2: rt/tf, rt/tf_static, /twistmocap/subject1/joint_states and "
+               "/twistmocap/subject1/robot_description on ROS_DOMAIN_ID {} (frames twistmocap/subject1/…)\n",
+               domain);
+  fmt::print("\n");
   std::fflush(stdout);
 
   // The recorder: this process's own participant, reliable reader of the skeleton stream.
   bus::BusOptions bo;
   bo.vendor = v_echo;
   bo.domain_id = domain;
+  bo.discovery = o.discovery;
+  bo.interface_address = o.interface_address;
   bo.name = "twistmocap-demo-recorder";
+  try {
+    bus::validate(bo);
+  } catch (const bus::BusError& e) {
+    throw std::invalid_argument(e.what());  // a usage error: exit 2
+  }
+  // Every child joins the bus as the recorder does.
+  std::vector<std::string> bus_args = {"--domain", d, "--discovery", std::string(bus::name(o.discovery))};
+  if (!o.interface_address.empty()) bus_args.insert(bus_args.end(), {"--interface", o.interface_address});
+  auto with_bus = [&](std::vector<std::string> args) {
+    args.insert(args.end(), bus_args.begin(), bus_args.end());
+    return args;
+  };
   auto participant = bus::make_participant(bo);
   Recording rec;
   bus::ReaderOptions<bus::Skeleton> ro;
@@ -176,20 +207,20 @@ int run_demo(const DemoOptions& o) {
 
   const std::string log_dir = "/tmp/twistmocap-demo-" + std::to_string(::getpid());
   std::filesystem::create_directories(log_dir);
-  ChildProcess fusion({exe, "fusion", "--dds", vf, "--domain", d},
-                      {ChildProcess::Output::File, log_dir + "/fusion.log", {}});
+  std::vector<std::string> fusion_args = with_bus({exe, "fusion", "--dds", vf});
+  if (o.ros2) fusion_args.push_back("--ros2");
+  ChildProcess fusion(fusion_args, {ChildProcess::Output::File, log_dir + "/fusion.log", {}});
   // Motion time 0 two seconds from now, on a frame tick: every process has discovered the
   // others by then, and the recorder knows which motion time each frame stamp is.
   const std::int64_t epoch = (nodes::realtime_ns() / kFramePeriodNs + 80) * kFramePeriodNs;
   ChildProcess echo;
   if (!o.quiet) {
-    echo = ChildProcess({exe, "echo", "--dds", ve, "--domain", d, "--duration",
-                         std::to_string(static_cast<int>(duration_s + 6))},
+    echo = ChildProcess(with_bus({exe, "echo", "--dds", ve, "--duration", std::to_string(static_cast<int>(duration_s + 6))}),
                         {ChildProcess::Output::Inherit, {}, {}});
   }
-  ChildProcess imu({exe, "imu", "--dds", vi, "--domain", d, "--motion", o.motion, "--source", source, "--noise",
-                    o.noise, "--placement", placement, "--seed", std::to_string(o.seed), "--epoch-ns",
-                    std::to_string(epoch), "--quiet"},
+  ChildProcess imu(with_bus({exe, "imu", "--dds", vi, "--motion", o.motion, "--source", source, "--noise", o.noise,
+                             "--placement", placement, "--seed", std::to_string(o.seed), "--epoch-ns",
+                             std::to_string(epoch), "--quiet"}),
                    {ChildProcess::Output::File, log_dir + "/imu.log", {}});
 
   // Until the IMU process has played the motion (or the fusion process died, or a signal).
@@ -249,8 +280,17 @@ void register_demo(CLI::App& app, int& exit_code) {
   enum_names(sub->add_option("--placement", o->placement, "Sensor placement: tidy | random (any mount orientation)"),
              kPlacementNames, name_in(kPlacementNames, o->placement));
   sub->add_option("--seed", o->seed, "Seed of the noise and of random placement")->capture_default_str();
-  sub->add_option("--domain", o->domain, "DDS domain id (default: 200 + pid mod 30, an isolated domain)")
+  sub->add_option("--domain", o->domain,
+                  "DDS domain id (default: 200 + pid mod 30, an isolated domain; with --ros2 $ROS_DOMAIN_ID, else 0)")
       ->check(CLI::Range(0, 232));
+  sub->add_flag("--ros2", o->ros2,
+                "The fusion also publishes for ROS 2 (fusion --ros2): tf, tf_static, joint_states and robot_description "
+                "of subject 1 under /twistmocap/subject1 (docs/ros2.md)");
+  enum_names(sub->add_option("--discovery", o->discovery,
+                             "How the processes find each other: localhost (loopback only, default) | subnet "
+                             "(multicast on --interface, e.g. for ROS 2 tools on the network)"),
+             kDiscoveryNames, bus::name(o->discovery));
+  sub->add_option("--interface", o->interface_address, "IPv4 address of the interface (subnet discovery)");
   sub->add_flag("--quiet", o->quiet, "No live view, only the final tables");
   sub->callback([o, &exit_code] { exit_code = guarded("demo", [&] { return run_demo(*o); }); });
 }

@@ -6,6 +6,8 @@
 #include <cstdio>
 #include <memory>
 #include <mutex>
+#include <optional>
+#include <stdexcept>
 #include <string>
 #include <thread>
 #include <vector>
@@ -17,8 +19,11 @@
 #include "signals.hpp"
 #include "subject_options.hpp"
 #include "twistmocap/bus/participant.hpp"
+#include "twistmocap/io/ros2_imu_map.hpp"
 #include "twistmocap/nodes/echo_node.hpp"
 #include "twistmocap/nodes/fusion_node.hpp"
+#include "twistmocap/nodes/ros2_bridge.hpp"
+#include "twistmocap/nodes/ros2_imu_input.hpp"
 
 namespace twistmocap::cli {
 namespace {
@@ -33,7 +38,23 @@ struct FusionOptions {
   std::vector<std::string> subjects;
   double duration_s = 0.0;
   bool quiet = false;
+  // ROS 2 (docs/ros2.md)
+  bool ros2 = false;
+  nodes::Ros2BridgeParams ros2_bridge;
+  bool ros2_imu = false;
 };
+
+/// The ROS 2 IMU inputs of the sensor map (--ros2-imu); a clear usage error without them.
+io::Ros2ImuMap ros2_imu_map(const SubjectOptions& subject) {
+  if (subject.sensors_file.empty())
+    throw std::invalid_argument(
+        "--ros2-imu needs --sensors FILE with a ros2_imu section (example: config/sensors/ros2_imu_example.yaml)");
+  auto map = io::load_ros2_imu_map(subject.sensors_file);
+  if (!map)
+    throw std::invalid_argument("--ros2-imu: " + subject.sensors_file +
+                                " has no ros2_imu section (example: config/sensors/ros2_imu_example.yaml)");
+  return *map;
+}
 
 int run_fusion(const FusionOptions& o) {
   StopOnSignal signals(nullptr);
@@ -48,9 +69,28 @@ int run_fusion(const FusionOptions& o) {
   p.status_period_s = o.status_period_s;
   p.subjects = parse_id_list(o.subjects);
 
+  std::optional<io::Ros2ImuMap> imu_map;
+  if (o.ros2_imu) imu_map = ros2_imu_map(o.subject_model);
+
   const bus::BusOptions bo = to_bus_options(o.bus, "twistmocap_fusion_" + std::to_string(o.source_id));
   auto participant = bus::make_participant(bo);
+  // --ros2: the bridge writes on the fusion's own participant, called on the fusion's loop right
+  // after each Skeleton / Calibration is written — the ROS topics cost no extra DDS hop.
+  std::unique_ptr<nodes::Ros2Bridge> bridge;
+  if (o.ros2) {
+    bridge = std::make_unique<nodes::Ros2Bridge>(*participant, model, o.ros2_bridge);
+    p.on_skeleton = [b = bridge.get()](const bus::Skeleton& s) { b->on_skeleton(s); };
+    p.on_calibration = [b = bridge.get()](const bus::Calibration& c) { b->on_calibration(c); };
+  }
   nodes::FusionNode node(*participant, std::move(model), map, p);
+  // --ros2-imu: ROS 2 drivers' sensor_msgs/Imu, converted on the input's worker, offered to the
+  // fusion as if they had come on twistmocap/imu (validated and counted alike).
+  std::unique_ptr<nodes::Ros2ImuInput> ros2_input;
+  if (imu_map) {
+    ros2_input = std::make_unique<nodes::Ros2ImuInput>(*participant, *imu_map, FilterParams{},
+                                                       [&node](const bus::ImuSample& s) { node.offer(s); });
+    ros2_input->start();
+  }
   signals.set([&node] { node.stop(); });
   if (!o.quiet) {
     fmt::print("twistmocap fusion: source {}, strength {}, {} mapped sensors, {} calibration, {}\n", o.source_id,
@@ -68,6 +108,7 @@ int run_fusion(const FusionOptions& o) {
       if (!cv.wait_for(lock, std::chrono::duration<double>(o.duration_s), [&] { return done; })) node.stop();
     });
   node.run();
+  if (ros2_input) ros2_input->stop();  // no more offers into a node that has stopped
   {
     std::lock_guard lock(m);
     done = true;
@@ -83,6 +124,16 @@ int run_fusion(const FusionOptions& o) {
       fmt::print("  subject {}: {} skeletons ({} incomplete), {} samples rejected, {}, state {}\n", id, s.frames,
                  s.frames_incomplete, s.rejected, s.calibrated ? "calibrated" : "not calibrated",
                  nodes::to_string(s.state));
+    if (bridge) {
+      const auto& b = bridge->counters();
+      fmt::print("  ros2: {} tf, {} tf_static, {} joint_states, {} robot_description written ({} failed); {} "
+                 "uncalibrated frames without tf\n",
+                 b.tf.written, b.tf_static.written, b.joint_states.written, b.robot_description.written,
+                 b.tf.write_failures + b.tf_static.write_failures + b.joint_states.write_failures +
+                     b.robot_description.write_failures,
+                 b.skipped_uncalibrated);
+    }
+    if (ros2_input) fmt::print("{}", nodes::describe(ros2_input->counters()));
   }
   if (o.duration_s > 0 && c.samples_received == 0 && !signals.received()) {
     fmt::print(stderr, "twistmocap fusion: no IMU sample received ({}) in {:g} s\n", describe(bo), o.duration_s);
@@ -122,6 +173,22 @@ void register_fusion(CLI::App& app, int& exit_code) {
   sub->add_option("--duration", o->duration_s, "Stop after this many seconds (default: until SIGINT/SIGTERM)")
       ->check(CLI::PositiveNumber);
   sub->add_flag("--quiet", o->quiet, "No start and end lines");
+  const std::string g = "ROS 2";
+  sub->add_flag("--ros2", o->ros2,
+                "Also publish for ROS 2 (docs/ros2.md): rt/tf, rt/tf_static, <ns>/joint_states and "
+                "<ns>/robot_description (URDF), from this process (no extra hop)")
+      ->group(g);
+  sub->add_option("--ros2-namespace", o->ros2_bridge.namespace_pattern,
+                  "ROS namespace of a subject; {subject} is replaced by its id")
+      ->capture_default_str()
+      ->group(g);
+  sub->add_option("--ros2-world-frame", o->ros2_bridge.world_frame,
+                  "tf parent of every pelvis (e.g. map, odom; default <namespace>/world per subject)")
+      ->group(g);
+  sub->add_flag("--ros2-imu", o->ros2_imu,
+                "Also take sensor_msgs/Imu from ROS 2 IMU drivers, as the ros2_imu section of --sensors says "
+                "(config/sensors/ros2_imu_example.yaml)")
+      ->group(g);
   add_bus_options(*sub, o->bus);
   sub->callback([o, &exit_code] { exit_code = guarded("fusion", [&] { return run_fusion(*o); }); });
 }
