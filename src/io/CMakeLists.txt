@@ -3,7 +3,7 @@
 add_library(twistmocap_io STATIC)
 target_link_libraries(twistmocap_io PUBLIC twistmocap_core yaml-cpp PRIVATE twistmocap_warnings)
 target_sources(twistmocap_io PRIVATE error.cpp)
-target_sources(twistmocap_io PRIVATE body_model_yaml.cpp sensor_map_yaml.cpp)
+target_sources(twistmocap_io PRIVATE body_model_yaml.cpp sensor_map_yaml.cpp ros2_imu_map_yaml.cpp)
 target_sources(twistmocap_io PRIVATE csv.cpp sensor_streams_csv.cpp skeleton_csv.cpp recording_meta.cpp)
 target_sources(twistmocap_io PRIVATE bvh.cpp)
 target_sources(twistmocap_io PRIVATE urdf.cpp)

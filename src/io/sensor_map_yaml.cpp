@@ -12,7 +12,8 @@ namespace twistmocap::io {
 
 namespace {
 using namespace yaml_support;
-constexpr std::array<std::string_view, 2> kTopKeys = {"version", "sensors"};
+// ros2_imu: read by parse_ros2_imu_map (ros2_imu_map_yaml.cpp).
+constexpr std::array<std::string_view, 3> kTopKeys = {"version", "sensors", "ros2_imu"};
 constexpr std::uint32_t kFormatVersion = 1;
 }  // namespace
 
