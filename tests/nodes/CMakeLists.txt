@@ -43,3 +43,5 @@ set_tests_properties(nodes_command_cli_test PROPERTIES LABELS dds TIMEOUT 120
 
 # The fusion node's logic on a fake participant (tests/support/fake_participant.hpp): no DDS.
 twistmocap_unit_test(nodes_fusion_node_test SOURCES fusion_node_test.cpp LIBS twistmocap_nodes)
+# ROS 2 Imu input (conversion, routing, rejections) into the fusion node on a fake participant: no DDS.
+twistmocap_unit_test(nodes_ros2_imu_input_test SOURCES ros2_imu_input_test.cpp LIBS twistmocap_nodes)
