@@ -20,7 +20,6 @@
 
 #include "support/fake_participant.hpp"
 #include "twistmocap/bus/eigen.hpp"
-#include "twistmocap/core/angles/inter_segment_angles.hpp"
 #include "twistmocap/core/angles/joint_angles.hpp"
 #include "twistmocap/core/kinematics/anthropometry.hpp"
 #include "twistmocap/core/sim/imu_synthesis.hpp"
@@ -258,24 +257,6 @@ struct FusionRun {
   }
 };
 
-struct AngleCheck {
-  JointId joint;
-  int component;  // 0..2 ISB, 3 inter-segment
-};
-const AngleCheck kChecks[] = {
-    {JointId::LeftKnee, 0},     {JointId::RightKnee, 0},     {JointId::LeftHip, 0},      {JointId::RightHip, 0},
-    {JointId::LeftElbow, 0},    {JointId::RightElbow, 0},    {JointId::LeftShoulder, 1}, {JointId::RightShoulder, 1},
-    {JointId::LeftShoulder, 3}, {JointId::RightShoulder, 3}, {JointId::LeftElbow, 3},    {JointId::RightKnee, 3},
-};
-double wire_angle(const bus::JointState& j, int component) {
-  switch (component) {
-    case 0: return j.isb_first_deg;
-    case 1: return j.isb_second_deg;
-    case 2: return j.isb_third_deg;
-    default: return j.inter_segment_deg;
-  }
-}
-
 struct TruthError {
   std::size_t compared = 0;
   double max_deg = 0.0;
@@ -283,7 +264,7 @@ struct TruthError {
   double max_shoulder_elevation_deg = 0.0;  ///< of the truth: the compared frames must hold motion
 };
 
-/// The tracking skeletons against the motion's own joint rotations at the frame time.
+/// The tracking skeletons against the motion's own joint rotations at the frame time [deg].
 TruthError truth_error(const std::vector<bus::Skeleton>& skeletons) {
   const Simulation& sim = simulation();
   TruthError e;
@@ -293,11 +274,13 @@ TruthError truth_error(const std::vector<bus::Skeleton>& skeletons) {
     if (!s.calibrated || s.fusion_state != bus::FusionState::Tracking) continue;
     const BodyState truth = sim.motion->state(static_cast<double>(s.frame_stamp_ns - kBaseNs) * 1e-9);
     const IsbAngles isb = isb_angles(truth.parent_R_child);
-    const InterSegmentAngles inter = inter_segment_angles(truth.parent_R_child);
-    for (const auto& c : kChecks) {
-      const double t = c.component == 3 ? *inter_segment_angle(inter, c.joint)
-                                        : isb_joint(isb, c.joint).deg[static_cast<std::size_t>(c.component)];
-      const double d = std::abs(wire_angle(s.joints[index(c.joint)], c.component) - t);
+    // Every joint's rotation (parent_R_child from the published segment orientations) against the
+    // truth: the angle of the difference, free of the ISB sequences' gimbal locks (arms down).
+    for (std::size_t j = 0; j < kJointCount; ++j) {
+      const JointId joint = static_cast<JointId>(j);
+      const Eigen::Quaterniond parent_R_child = bus::to_eigen(s.segments[index(parent(joint))].world_R_segment).conjugate() *
+                                                bus::to_eigen(s.segments[index(child(joint))].world_R_segment);
+      const double d = parent_R_child.angularDistance(truth.parent_R_child[j]) * 180.0 / 3.14159265358979323846;
       e.max_deg = std::max(e.max_deg, d);
       sum2 += d * d;
       ++n;
@@ -348,6 +331,7 @@ class ThroughFusion : public ::testing::Test {
 
 TEST_F(ThroughFusion, OwnSamplesMatchTheTruth) {
   const TruthError e = truth_error(own_->skeletons());
+  std::printf("own samples: %zu frames, max %.4f deg, rms %.4f deg\n", e.compared, e.max_deg, e.rms_deg);
   EXPECT_GT(e.compared, 150u);
   EXPECT_GT(e.max_shoulder_elevation_deg, 30.0);
   EXPECT_LT(e.max_deg, 0.05);
@@ -376,9 +360,10 @@ TEST_F(ThroughFusion, RawMessagesThroughTheOnboardFilterGiveAnglesCloseToTheTrut
   EXPECT_GT(e.compared, 150u);
   EXPECT_GT(e.max_shoulder_elevation_deg, 30.0);
   // Noise-free readings: the error is the filter's tilt error under the motion's accelerations
-  // (up to ~0.4° per sensor here, against < 0.05° with the true orientations above); 2.5× margin.
+  // (up to ~0.4° per sensor here; measured: max 0.44°, rms 0.14° over all joints, against < 0.05°
+  // with the true orientations above). Bounds with a ~2× margin.
   EXPECT_LT(e.max_deg, 1.0);
-  EXPECT_LT(e.rms_deg, 0.25);
+  EXPECT_LT(e.rms_deg, 0.3);
 }
 
 TEST_F(ThroughFusion, RawMessagesWithoutACommonStartAreNeverCalibrated) {
