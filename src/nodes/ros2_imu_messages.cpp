@@ -1,5 +1,6 @@
 #include "twistmocap/nodes/ros2_imu_messages.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 
@@ -77,8 +78,9 @@ std::variant<bus::ImuSample, Ros2ImuRejection> Ros2ImuConverter::convert(const b
     s.earth_R_sensor = earth_frame_ == io::Ros2EarthFrame::Enu ? m.orientation : bus::to_wire(to_enu(q, earth_frame_));
     s.filter_flags = 0;  // the driver's filter: its health is unknown to us
   } else {
-    const double dt_s = last_filter_stamp_ns_ ? static_cast<double>(*stamp - *last_filter_stamp_ns_) * 1e-9
-                                              : kRos2FirstSampleDtS;
+    const double dt_s = last_filter_stamp_ns_
+                            ? std::min(static_cast<double>(*stamp - *last_filter_stamp_ns_) * 1e-9, kRos2MaxFilterDtS)
+                            : kRos2FirstSampleDtS;
     const FilterOutput r =
         filter_.update(MargSample{bus::to_eigen(m.angular_velocity), bus::to_eigen(m.linear_acceleration), {}}, dt_s);
     if (r.health.input_rejected || !r.health.initialized) return Ros2ImuRejection::FilterRejected;

@@ -126,6 +126,27 @@ TEST(Ros2ImuConversion, EnuOrientationAndRawFieldsArePassedBitForBit) {
   EXPECT_EQ(std::get<bus::ImuSample>(r2).sequence_number, 1u);
 }
 
+TEST(Ros2ImuConversion, RawPathIntegratesTheGyroOverTheStampsAndNotAcrossAPause) {
+  Ros2ImuConverter c(1, 1, io::Ros2EarthFrame::Enu, FilterParams{});
+  const Eigen::Vector3d up(0, 0, 9.81), yaw_rate(0, 0, 0.5);
+  auto orientation = [&](std::int64_t t, const Eigen::Vector3d& gyro) {
+    const auto r = c.convert(raw_message(gyro, up, t), 0);
+    EXPECT_TRUE(std::holds_alternative<bus::ImuSample>(r));
+    const auto& s = std::get<bus::ImuSample>(r);
+    EXPECT_TRUE(s.filter_flags & bus::filter_flag::initialized);
+    EXPECT_TRUE(s.has_gyro && s.has_acc);
+    EXPECT_EQ(s.gyro_rad_s, bus::to_wire(gyro));
+    return bus::to_eigen(s.earth_R_sensor);
+  };
+  const Eigen::Quaterniond q0 = orientation(1'000'000'000, Eigen::Vector3d::Zero());
+  // 0.1 s later at 0.5 rad/s about the vertical: the heading turns by 0.05 rad (dt from the stamps).
+  const Eigen::Quaterniond q1 = orientation(1'100'000'000, yaw_rate);
+  EXPECT_NEAR(q1.angularDistance(q0), 0.05, 1e-3);
+  // After a 5 s pause the gyro is integrated over kRos2MaxFilterDtS only, not 5 s.
+  const Eigen::Quaterniond q2 = orientation(6'100'000'000, yaw_rate);
+  EXPECT_NEAR(q2.angularDistance(q1), 0.5 * kRos2MaxFilterDtS, 1e-3);
+}
+
 // --- a moving subject through the fusion ----------------------------------------------------
 
 FusionNodeParams fusion_params() {

@@ -54,6 +54,12 @@ inline constexpr double kRos2OrientationNormTolerance = kUnitNormTolerance;
 /// advances its rest timer by one step [s].
 inline constexpr double kRos2FirstSampleDtS = 0.01;
 
+/// The longest dt the onboard filter integrates one gyro sample over [s]. A driver that paused
+/// for seconds would otherwise turn the sensor by rate × pause: after a gap the tilt recovers
+/// from the accelerometer, the heading change during the gap is lost (re-zero if it matters;
+/// the fusion flags the sensor stale meanwhile). 0.2 s: twice the period of a 10 Hz driver.
+inline constexpr double kRos2MaxFilterDtS = 0.2;
+
 /// enu_R_ned: north → y, east → x, down → −z (a half turn about (1, 1, 0)/√2).
 Eigen::Quaterniond enu_R_ned();
 
