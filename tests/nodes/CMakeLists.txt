@@ -47,3 +47,4 @@ twistmocap_unit_test(nodes_fusion_node_test SOURCES fusion_node_test.cpp LIBS tw
 twistmocap_unit_test(nodes_ros2_imu_input_test SOURCES ros2_imu_input_test.cpp LIBS twistmocap_nodes)
 # ROS 2 Imu from real writers of each vendor into Ros2ImuInput of each vendor (domain 165).
 twistmocap_nodes_test(nodes_ros2_imu_dds_test DOMAIN 165 LABELS "dds;cross_vendor;ros2" SOURCES ros2_imu_dds_test.cpp)
+target_include_directories(nodes_ros2_imu_dds_test PRIVATE ${PROJECT_SOURCE_DIR}/tests)  # support/: fake bus, posed sensors

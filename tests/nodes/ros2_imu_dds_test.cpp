@@ -16,8 +16,12 @@
 #include <mutex>
 
 #include "nodes_test_support.hpp"
+#include "support/fake_participant.hpp"
+#include "support/posed_sensors.hpp"
 #include "twistmocap/bus/eigen.hpp"
 #include "twistmocap/bus/ros2_names.hpp"
+#include "twistmocap/core/kinematics/anthropometry.hpp"
+#include "twistmocap/nodes/fusion_node.hpp"
 #include "twistmocap/nodes/ros2_imu_input.hpp"
 
 namespace twistmocap::nodes::test {
@@ -149,6 +153,83 @@ TEST_P(Ros2ImuOverDds, DriverMessagesBecomeSamplesAndBadOnesAreCounted) {
     EXPECT_EQ(c.inputs[i].received, c.inputs[i].accepted + c.inputs[i].rejected_total());
   }
   EXPECT_EQ(c.inputs[0].rejected_total(), c.inputs[0].rejected[static_cast<std::size_t>(Ros2ImuRejection::NonFinite)]);
+}
+
+TEST_P(Ros2ImuOverDds, DriverOrientationsReachTheSkeleton) {
+  // Fifteen IMUs of one driver on one topic (told apart by frame_id) hold the calibration poses and
+  // then a 45° left elbow flexion; the fusion node (fake bus, manual clock: only the ROS messages
+  // cross DDS) calibrates and publishes the elbow at 45°, as with our own samples in
+  // fusion_node_test.
+  static std::atomic<int> counter{0};
+  const std::string topic = "/test_" + std::to_string(::getpid()) + "_" + std::to_string(counter++) + "/imu/data";
+  const BodyModel model = make_body_model(1.75);
+  const std::vector<SensorMount> mounts = make_mounts(model, default_sensor_map(), Placement::Random, 5);
+  io::Ros2ImuMap map;
+  for (const auto& m : mounts)
+    map.inputs.push_back({topic, "imu_" + std::to_string(m.sensor), m.sensor, io::Ros2EarthFrame::Enu, ""});
+
+  twistmocap::test::FakeParticipant fusion_bus;
+  std::int64_t now = kBaseNs;
+  FusionNodeParams fp;
+  fp.calibrator = twistmocap::test::quick_calibrator();
+  FusionNode fusion(fusion_bus, model, default_sensor_map(), fp, [&] { return now; });
+  std::mutex mutex;
+  std::condition_variable cv;
+  std::vector<bus::ImuSample> pending;  // from the input's worker, offered on this thread
+  auto p_in = bus::make_participant(loopback(GetParam().input, "ros2_imu_input"));
+  auto p_out = bus::make_participant(loopback(GetParam().writer, "ros2_imu_driver"));
+  Ros2ImuInput input(*p_in, map, FilterParams{}, [&](const bus::ImuSample& s) {
+    {
+      std::lock_guard lock(mutex);
+      pending.push_back(s);
+    }
+    cv.notify_all();
+  });
+  input.start();
+  bus::WriterOptions wo;
+  wo.qos = bus::QosProfile::Ros2SensorData;
+  wo.topic_name = bus::ros2_dds_topic(topic);
+  auto writer = p_out->make_writer<bus::ros2::Imu>(wo);
+  ASSERT_TRUE(writer->wait_for_matched(1, 20s));
+
+  std::size_t lost = 0;
+  auto hold = [&](const twistmocap::test::SegmentOrientations& pose, int ticks) {
+    for (int k = 0; k < ticks; ++k) {
+      for (const auto& m : mounts) {
+        bus::ros2::Imu msg;
+        msg.header.stamp = ros_time(now);
+        msg.header.frame_id = "imu_" + std::to_string(m.sensor);
+        msg.orientation = bus::to_wire(twistmocap::test::earth_R_sensor(m, pose));
+        writer->write(msg);
+      }
+      std::vector<bus::ImuSample> batch;
+      {
+        std::unique_lock lock(mutex);
+        if (!cv.wait_for(lock, 500ms, [&] { return pending.size() >= mounts.size(); })) ++lost;
+        batch.swap(pending);
+      }
+      for (const auto& s : batch) fusion.offer(s);
+      fusion.spin_once();
+      now += 25'000'000;
+    }
+  };
+  hold(twistmocap::test::reference_pose(CalibrationPose::NPose), 60);
+  hold(twistmocap::test::reference_pose(CalibrationPose::TPose), 60);
+  hold(twistmocap::test::reference_pose(CalibrationPose::NPose), 10);
+  hold(twistmocap::test::left_elbow_flexed(45.0), 20);
+  input.stop();
+
+  EXPECT_LT(lost, 10u) << "ticks with lost messages (best effort on loopback)";
+  const auto& skeletons = fusion_bus.written<bus::Skeleton>();
+  ASSERT_FALSE(skeletons.empty());
+  const bus::Skeleton& last = skeletons.back();
+  EXPECT_TRUE(last.calibrated);
+  EXPECT_EQ(last.fusion_state, bus::FusionState::Tracking);
+  EXPECT_NEAR(last.joints[index(JointId::LeftElbow)].isb_first_deg, 45.0, 1e-5);
+  EXPECT_NEAR(last.joints[index(JointId::RightElbow)].isb_first_deg, 0.0, 1e-5);
+  EXPECT_NEAR(last.joints[index(JointId::LeftKnee)].isb_first_deg, 0.0, 1e-5);
+  const Ros2ImuCounters c = input.counters();
+  for (const auto& in : c.inputs) EXPECT_EQ(in.rejected_total(), 0u) << describe(c);
 }
 
 INSTANTIATE_TEST_SUITE_P(AllVendorPairs, Ros2ImuOverDds,
