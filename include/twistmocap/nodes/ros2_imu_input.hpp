@@ -68,7 +68,7 @@ class Ros2ImuInput {
 
   /// Subscribes at once (messages queue until start() or spin_once()). `filter` is the onboard
   /// filter for messages without orientation (made 6D). The sink is called on the worker
-  /// thread, one sample at a time. Throws io::InputError naming the map entry ("file:line")
+  /// thread, one sample at a time, and must stay valid until stop() or destruction. Throws io::InputError naming the map entry ("file:line")
   /// when a topic breaks the ROS name rules; bus::BusError when a reader cannot be made.
   Ros2ImuInput(bus::Participant& participant, const io::Ros2ImuMap& map, FilterParams filter, Sink sink,
                Clock clock = realtime_ns);
