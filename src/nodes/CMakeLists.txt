@@ -1,6 +1,7 @@
 # nodes: IMU node, fusion node, echo — classes on top of bus + core (+ io for files).
 # Never includes a vendor header: nodes receive a bus::Participant&.
-add_library(twistmocap_nodes STATIC stream_stats.cpp imu_node.cpp fusion_node.cpp fusion_messages.cpp imu_sources.cpp echo_node.cpp)
+add_library(twistmocap_nodes STATIC stream_stats.cpp imu_node.cpp fusion_node.cpp fusion_messages.cpp imu_sources.cpp echo_node.cpp
+  ros2_messages.cpp ros2_bridge.cpp ros2_bridge_node.cpp)
 target_include_directories(twistmocap_nodes PUBLIC ${PROJECT_SOURCE_DIR}/include)
 target_link_libraries(twistmocap_nodes
   PUBLIC twistmocap_bus twistmocap_core twistmocap_io Threads::Threads
