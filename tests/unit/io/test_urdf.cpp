@@ -18,10 +18,8 @@
 #include <kdl/jntarray.hpp>
 #include <kdl/tree.hpp>
 #include <kdl/treefksolverpos_recursive.hpp>
-#ifdef TWISTMOCAP_HAVE_URDFDOM
-#include <urdf_parser/urdf_parser.h>
-#endif
 
+#include "support/urdf_kdl.hpp"
 #include "twistmocap/core/kinematics/anthropometry.hpp"
 #include "twistmocap/core/kinematics/forward_kinematics.hpp"
 #include "twistmocap/core/pipeline/offline_pipeline.hpp"
@@ -32,17 +30,8 @@ using namespace twistmocap;
 
 namespace {
 
-struct ParsedJoint {
-  std::string name, type, parent, child;
-  KDL::Frame origin;
-  KDL::Vector axis;
-};
-
-struct ParsedUrdf {
-  std::string robot, root;
-  std::vector<std::string> links;
-  std::vector<ParsedJoint> joints;
-};
+using test::ParsedJoint;
+using test::ParsedUrdf;
 
 KDL::Vector triple(const char* s) {
   std::istringstream in(s ? s : "0 0 0");
@@ -84,33 +73,6 @@ ParsedUrdf parse(const std::string& xml) {
 
 enum class Parser { Tinyxml2, Urdfdom };
 
-#ifdef TWISTMOCAP_HAVE_URDFDOM
-ParsedUrdf parse_urdfdom(const std::string& xml) {
-  ParsedUrdf u;
-  const urdf::ModelInterfaceSharedPtr m = urdf::parseURDF(xml);
-  if (!m) {
-    ADD_FAILURE() << "urdfdom rejected the URDF";
-    return u;
-  }
-  u.robot = m->getName();
-  for (const auto& [name, l] : m->links_) u.links.push_back(name);
-  for (const auto& [name, j] : m->joints_) {
-    ParsedJoint p;
-    p.name = name;
-    p.type = j->type == urdf::Joint::CONTINUOUS ? "continuous" : "other";
-    p.parent = j->parent_link_name;
-    p.child = j->child_link_name;
-    const urdf::Pose& o = j->parent_to_joint_origin_transform;
-    p.origin = KDL::Frame(KDL::Rotation::Quaternion(o.rotation.x, o.rotation.y, o.rotation.z, o.rotation.w),
-                          KDL::Vector(o.position.x, o.position.y, o.position.z));
-    p.axis = KDL::Vector(j->axis.x, j->axis.y, j->axis.z);
-    u.joints.push_back(p);
-  }
-  u.root = m->getRoot()->name;
-  return u;
-}
-#endif
-
 std::vector<Parser> parsers() {
 #ifdef TWISTMOCAP_HAVE_URDFDOM
   return {Parser::Tinyxml2, Parser::Urdfdom};
@@ -119,24 +81,6 @@ std::vector<Parser> parsers() {
 #endif
 }
 const char* name(Parser p) { return p == Parser::Urdfdom ? "urdfdom" : "tinyxml2"; }
-
-/// The KDL tree from the parsed joints (kdl_parser's mapping: joint at the origin frame, axis in it).
-KDL::Tree kdl_tree(const ParsedUrdf& u, const std::string& root) {
-  KDL::Tree tree(root);
-  std::set<std::string> added{root};
-  bool grew = true;
-  while (grew) {
-    grew = false;
-    for (const ParsedJoint& j : u.joints) {
-      if (added.count(j.child) || !added.count(j.parent)) continue;
-      const KDL::Joint kj(j.name, j.origin.p, j.origin.M * j.axis, KDL::Joint::RotAxis);
-      EXPECT_TRUE(tree.addSegment(KDL::Segment(j.child, kj, j.origin), j.parent));
-      added.insert(j.child);
-      grew = true;
-    }
-  }
-  return tree;
-}
 
 /// Largest rotation-matrix entry and position differences over all segments.
 struct Error {
@@ -150,18 +94,14 @@ class UrdfFk {
     o.prefix = prefix;
     const std::string xml = io::body_model_urdf(m, o);
 #ifdef TWISTMOCAP_HAVE_URDFDOM
-    parsed_ = parser == Parser::Urdfdom ? parse_urdfdom(xml) : parse(xml);
+    parsed_ = parser == Parser::Urdfdom ? test::parse_urdfdom(xml) : parse(xml);
 #else
     if (parser == Parser::Urdfdom) ADD_FAILURE() << "built without liburdfdom";
     parsed_ = parse(xml);
 #endif
     EXPECT_EQ(parsed_.root, prefix + "pelvis");
-    tree_ = kdl_tree(parsed_, prefix + "pelvis");
-    // joint name → q index of the tree
-    for (const auto& [name, el] : tree_.getSegments()) {
-      const KDL::Joint& j = GetTreeElementSegment(el).getJoint();
-      if (j.getType() != KDL::Joint::None) q_index_[j.getName()] = GetTreeElementQNr(el);
-    }
+    tree_ = test::kdl_tree(parsed_, prefix + "pelvis");
+    q_index_ = test::kdl_joint_indices(tree_);
   }
   const ParsedUrdf& parsed() const { return parsed_; }
   const KDL::Tree& tree() const { return tree_; }
