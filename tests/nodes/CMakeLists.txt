@@ -43,3 +43,15 @@ set_tests_properties(nodes_command_cli_test PROPERTIES LABELS dds TIMEOUT 120
 
 # The fusion node's logic on a fake participant (tests/support/fake_participant.hpp): no DDS.
 twistmocap_unit_test(nodes_fusion_node_test SOURCES fusion_node_test.cpp LIBS twistmocap_nodes)
+
+# The ROS 2 bridge on a fake participant: conversions, writers, the standalone node, and the
+# independent FK check (the published URDF through liburdfdom + orocos-kdl, posed by the
+# published joint_states, against the published tf) when both libraries are installed.
+twistmocap_unit_test(nodes_ros2_bridge_test SOURCES ros2_messages_test.cpp ros2_bridge_test.cpp LIBS twistmocap_nodes)
+find_package(orocos_kdl QUIET)
+find_package(urdfdom QUIET)
+if(orocos_kdl_FOUND AND urdfdom_FOUND)
+  target_link_libraries(nodes_ros2_bridge_test PRIVATE ${orocos_kdl_LIBRARIES} urdfdom::urdfdom_model)
+  target_include_directories(nodes_ros2_bridge_test SYSTEM PRIVATE ${orocos_kdl_INCLUDE_DIRS})
+  target_compile_definitions(nodes_ros2_bridge_test PRIVATE TWISTMOCAP_HAVE_URDFDOM)
+endif()

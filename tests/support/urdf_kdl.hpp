@@ -59,21 +59,24 @@ inline ParsedUrdf parse_urdfdom(const std::string& xml) {
 }
 #endif
 
-/// The KDL tree from the parsed joints (kdl_parser's mapping: joint at the origin frame, axis in it).
+/// The KDL tree from the parsed joints, built as kdl_parser does: depth first from the root
+/// (each link's children added right after it), joint at the origin frame, axis in it. Depth
+/// first matters: KDL numbers the joints in the order segments are added, and with Debian's
+/// orocos-kdl 1.5.1 a tree added breadth first gave poses that ignored the joint positions
+/// (a copy, which re-adds depth first, was right) — build it the way robot_state_publisher does.
 inline KDL::Tree kdl_tree(const ParsedUrdf& u, const std::string& root) {
   KDL::Tree tree(root);
   std::set<std::string> added{root};
-  bool grew = true;
-  while (grew) {
-    grew = false;
+  const auto add_children = [&](const auto& self, const std::string& parent) -> void {
     for (const ParsedJoint& j : u.joints) {
-      if (added.count(j.child) || !added.count(j.parent)) continue;
+      if (j.parent != parent || added.count(j.child)) continue;
       const KDL::Joint kj(j.name, j.origin.p, j.origin.M * j.axis, KDL::Joint::RotAxis);
       EXPECT_TRUE(tree.addSegment(KDL::Segment(j.child, kj, j.origin), j.parent));
       added.insert(j.child);
-      grew = true;
+      self(self, j.child);
     }
-  }
+  };
+  add_children(add_children, root);
   return tree;
 }
 
