@@ -53,7 +53,11 @@ struct Ros2BridgeNode::Impl {
 };
 
 Ros2BridgeNode::Ros2BridgeNode(bus::Participant& participant, BodyModel model, Ros2BridgeNodeParams params)
-    : impl_(std::make_unique<Impl>(participant, std::move(model), std::move(params))) {
+    : Ros2BridgeNode(participant, participant, std::move(model), std::move(params)) {}
+
+Ros2BridgeNode::Ros2BridgeNode(bus::Participant& participant, bus::Participant& ros, BodyModel model,
+                               Ros2BridgeNodeParams params)
+    : impl_(std::make_unique<Impl>(ros, std::move(model), std::move(params))) {
   Impl& I = *impl_;
   bus::ReaderOptions<bus::Calibration> cal;
   cal.qos = bus::QosProfile::CalibrationLatched;

@@ -9,6 +9,7 @@
 //  - bad namespace patterns; the standalone node fed through the fake bus.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <map>
@@ -35,6 +36,7 @@
 #include "twistmocap/core/sim/sensor_placement.hpp"
 #include "twistmocap/io/urdf.hpp"
 #include "twistmocap/nodes/ros2_bridge.hpp"
+#include "twistmocap/nodes/fusion_node.hpp"
 #include "twistmocap/nodes/ros2_bridge_node.hpp"
 
 namespace twistmocap::nodes {
@@ -438,6 +440,76 @@ TEST(Ros2Bridge, TfStaticHoldsEverySubjectsSensorFramesAndPointsTheRightWay) {
   EXPECT_LT(re_mounted->R.angularDistance(forearm.sensor_R_segment.conjugate()), 1e-12);
 }
 
+// In the fusion process (FusionNodeParams observers, as `fusion --ros2` wires it): a subject
+// calibrates from held poses, then flexes the left elbow.
+TEST(Ros2Bridge, FedByTheFusionNodesObservers) {
+  test::FakeParticipant bus;
+  const BodyModel model = make_body_model(1.75);
+  Ros2Bridge bridge(bus, model);
+  FusionNodeParams fp;
+  fp.calibrator = test::quick_calibrator();
+  fp.on_skeleton = [&](const bus::Skeleton& k) { bridge.on_skeleton(k); };
+  fp.on_calibration = [&](const bus::Calibration& c) { bridge.on_calibration(c); };
+  std::int64_t now = 1'765'800'000'000'000'000;
+  FusionNode fusion(bus, model, default_sensor_map(), fp, [&] { return now; });
+  const auto mounts = make_mounts(model, default_sensor_map(), Placement::Random, 4);
+  std::uint64_t seq = 0;
+  auto hold = [&](const test::SegmentOrientations& pose, int ticks) {
+    for (int k = 0; k < ticks; ++k, ++seq, now += 25'000'000) {
+      for (const auto& m : mounts) {
+        bus::ImuSample s;
+        s.subject_id = 3;
+        s.sensor_id = m.sensor;
+        s.sequence_number = seq;
+        s.sensor_stamp_ns = s.publish_stamp_ns = now;
+        s.earth_R_sensor = bus::to_wire(test::earth_R_sensor(m, pose));
+        s.filter_flags = bus::filter_flag::initialized;
+        bus.deliver(s);
+      }
+      fusion.spin_once();
+    }
+  };
+  hold(test::reference_pose(CalibrationPose::NPose, 0.4), 60);
+  hold(test::reference_pose(CalibrationPose::TPose, 0.4), 60);
+  const test::SegmentOrientations flexed = test::left_elbow_flexed(45.0, 0.4);
+  hold(flexed, 20);
+
+  const auto& skeletons = bus.written<bus::Skeleton>();
+  ASSERT_EQ(bus.written<bus::Calibration>().size(), 1u);
+  const bus::Calibration& cal = bus.written<bus::Calibration>()[0];
+  std::size_t calibrated = 0;
+  for (const auto& k : skeletons) calibrated += k.calibrated;
+  ASSERT_GT(calibrated, 10u);
+  ASSERT_LT(calibrated, skeletons.size());
+  EXPECT_EQ(bridge.counters().tf.written, calibrated);  // no tf before the calibration
+  EXPECT_EQ(bridge.counters().skipped_uncalibrated, skeletons.size() - calibrated);
+  const std::string ns = "twistmocap/subject3/";
+  const auto& js = bus.written<bus::ros2::JointState>("rt/twistmocap/subject3/joint_states");
+  ASSERT_EQ(js.size(), calibrated);
+  const auto& names = js.back().name;
+  const auto at = std::find(names.begin(), names.end(), "left_elbow_flexion");
+  ASSERT_NE(at, names.end());
+  const double flexion = js.back().position[static_cast<std::size_t>(at - names.begin())];
+  EXPECT_NEAR(flexion, 45.0 * std::acos(-1.0) / 180.0, 1e-6);
+  EXPECT_NEAR(flexion * 180.0 / std::acos(-1.0), skeletons.back().joints[index(JointId::LeftElbow)].isb_first_deg, 1e-9);
+  EXPECT_EQ(bus.written<TFMessage>().back().transforms[0].header.stamp, ros2_time(skeletons.back().frame_stamp_ns));
+
+  // tf + tf_static put each sensor where the fusion's own model has it: world_R_earth · earth_R_sensor
+  ASSERT_EQ(bus.written<TFMessage>("rt/tf_static").size(), 1u);
+  std::vector<TransformStamped> all = bus.written<TFMessage>().back().transforms;
+  const auto& fixed = bus.written<TFMessage>("rt/tf_static")[0].transforms;
+  EXPECT_EQ(fixed.size(), kSegmentCount);
+  all.insert(all.end(), fixed.begin(), fixed.end());
+  const TfTree tree(all);
+  for (const SensorMount& m : mounts) {
+    const auto g = tree.lookup(ns + "world", ns + "imu_" + std::to_string(m.sensor));
+    ASSERT_TRUE(g) << m.sensor;
+    const Eigen::Quaterniond world_R_sensor =
+        bus::to_eigen(cal.segments[index(m.segment)].world_R_earth) * test::earth_R_sensor(m, flexed);
+    EXPECT_LT(g->R.angularDistance(world_R_sensor), 1e-6) << m.sensor;
+  }
+}
+
 TEST(Ros2BridgeNode, FedThroughTheBusOnItsOwnThread) {
   test::FakeParticipant bus;
   const BodyModel model = make_body_model(1.68);
@@ -481,6 +553,20 @@ TEST(Ros2BridgeNode, FedThroughTheBusOnItsOwnThread) {
   EXPECT_EQ(c.bridge.tf.written, sent.size());
   EXPECT_EQ(c.bridge.tf_static.written, 1u);
   EXPECT_GE(c.queue_high_water, 2u);
+}
+
+TEST(Ros2BridgeNode, ReadsOneParticipantWritesTheOther) {
+  test::FakeParticipant ours, ros;  // e.g. our domain and ROS_DOMAIN_ID
+  const BodyModel model = make_body_model(1.75);
+  Ros2BridgeNode node(ours, ros, model);
+  EXPECT_EQ(ours.readers<bus::Skeleton>(), 1u);
+  EXPECT_EQ(ros.readers<bus::Skeleton>(), 0u);
+  ours.deliver(skeleton_message(truth_frame(model, BodyState::reference(), 0), 7, 5));
+  node.spin_once();
+  EXPECT_EQ(ros.written<TFMessage>().size(), 1u);
+  EXPECT_EQ(ros.written<bus::ros2::String>("rt/twistmocap/subject7/robot_description").size(), 1u);
+  EXPECT_TRUE(ours.written<TFMessage>().empty());
+  EXPECT_TRUE(ours.written<bus::ros2::String>("rt/twistmocap/subject7/robot_description").empty());
 }
 
 TEST(Ros2BridgeNode, RunStopsAfterItsDuration) {

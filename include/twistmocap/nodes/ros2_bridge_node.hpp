@@ -33,8 +33,12 @@ struct Ros2BridgeNodeCounters {
 
 class Ros2BridgeNode {
  public:
-  /// Throws what Ros2Bridge throws (std::invalid_argument, BusError).
+  /// Reads and writes on one participant. Throws what Ros2Bridge throws (std::invalid_argument,
+  /// BusError).
   Ros2BridgeNode(bus::Participant& participant, BodyModel model, Ros2BridgeNodeParams params = {});
+  /// Reads our topics on `ours`, writes the ROS ones on `ros`: e.g. our bus on one domain, the
+  /// ROS 2 graph on ROS_DOMAIN_ID.
+  Ros2BridgeNode(bus::Participant& ours, bus::Participant& ros, BodyModel model, Ros2BridgeNodeParams params = {});
   ~Ros2BridgeNode();
   Ros2BridgeNode(const Ros2BridgeNode&) = delete;
   Ros2BridgeNode& operator=(const Ros2BridgeNode&) = delete;
