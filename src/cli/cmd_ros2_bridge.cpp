@@ -26,6 +26,7 @@ struct Ros2BridgeOptions {
   SubjectOptions subject_model;
   nodes::Ros2BridgeParams bridge;
   std::optional<int> ros2_domain;
+  std::optional<bus::Vendor> ros2_vendor;
   bool no_tf = false, no_tf_static = false, no_joint_states = false, no_robot_description = false;
   bool tf_root_only = false;
   double duration_s = 0.0;
@@ -50,19 +51,23 @@ int run_ros2_bridge(Ros2BridgeOptions o) {
   if (o.duration_s > 0) p.duration_s = o.duration_s;
 
   const bus::BusOptions ours = to_bus_options(o.bus, "twistmocap_ros2_bridge");
-  // The ROS side: --ros2-domain, else ROS_DOMAIN_ID, else our domain (one participant).
+  // The ROS side: --ros2-domain, else ROS_DOMAIN_ID, else our domain; --ros2-dds, else ours.
+  // The same domain and vendor: one participant.
   bus::BusOptions ros = ours;
   if (o.ros2_domain) ros.domain_id = *o.ros2_domain;
   else if (const auto env = bus::ros_domain_id_from_environment()) ros.domain_id = *env;
+  if (o.ros2_vendor) ros.vendor = o.ros2_vendor;
   ros.name = "twistmocap_ros2";
   auto participant = bus::make_participant(ours);
   std::unique_ptr<bus::Participant> ros_participant;
-  if (ros.domain_id != ours.domain_id) ros_participant = bus::make_participant(ros);
+  if (ros.domain_id != ours.domain_id || (o.ros2_vendor && participant->vendor() != *o.ros2_vendor))
+    ros_participant = bus::make_participant(ros);
+  const bus::Participant& ros_side = ros_participant ? *ros_participant : *participant;
   nodes::Ros2BridgeNode node(*participant, ros_participant ? *ros_participant : *participant, model, p);
   signals.set([&node] { node.stop(); });
   if (!o.quiet) {
-    fmt::print("twistmocap ros2-bridge: our topics on {}; ROS 2 on domain {}, namespace {} (subject 1: {})\n",
-               describe(ours), ros.domain_id, p.bridge.namespace_pattern,
+    fmt::print("twistmocap ros2-bridge: our topics on {}; ROS 2 on {} domain {}, namespace {} (subject 1: {})\n",
+               describe(ours), bus::name(ros_side.vendor()), ros_side.domain_id(), p.bridge.namespace_pattern,
                nodes::ros2_subject_namespace(p.bridge.namespace_pattern, 1));
     std::fflush(stdout);
   }
@@ -109,6 +114,7 @@ void register_ros2_bridge(CLI::App& app, int& exit_code) {
   sub->add_option("--ros2-domain", o->ros2_domain,
                   "DDS domain of the ROS 2 side (default: ROS_DOMAIN_ID if set, else --domain)")
       ->check(CLI::Range(0, 232));
+  add_vendor_option(*sub, "--ros2-dds", o->ros2_vendor, "DDS vendor of the ROS 2 side (default: --dds)");
   sub->add_option("--robot-name", o->bridge.robot_name, "The URDF's robot name")->capture_default_str();
   sub->add_flag("--no-tf", o->no_tf, "Do not publish rt/tf");
   sub->add_flag("--tf-root-only", o->tf_root_only,
