@@ -55,3 +55,5 @@ if(orocos_kdl_FOUND AND urdfdom_FOUND)
   target_include_directories(nodes_ros2_bridge_test SYSTEM PRIVATE ${orocos_kdl_INCLUDE_DIRS})
   target_compile_definitions(nodes_ros2_bridge_test PRIVATE TWISTMOCAP_HAVE_URDFDOM)
 endif()
+# The standalone bridge between real participants, every vendor pair (domain 157).
+twistmocap_nodes_test(nodes_ros2_bridge_dds_test DOMAIN 157 LABELS "dds;cross_vendor;ros2" SOURCES ros2_bridge_dds_test.cpp)
