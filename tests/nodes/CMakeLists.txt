@@ -57,3 +57,9 @@ if(orocos_kdl_FOUND AND urdfdom_FOUND)
 endif()
 # The standalone bridge between real participants, every vendor pair (domain 157).
 twistmocap_nodes_test(nodes_ros2_bridge_dds_test DOMAIN 157 LABELS "dds;cross_vendor;ros2" SOURCES ros2_bridge_dds_test.cpp)
+# `twistmocap ros2-bridge` help, usage errors, an empty bus (domain 158).
+add_test(NAME nodes_ros2_bridge_cli_test
+         COMMAND ${CMAKE_COMMAND} -DEXE=$<TARGET_FILE:twistmocap> -DDOMAIN=158 -P ${CMAKE_CURRENT_SOURCE_DIR}/ros2_bridge_cli.cmake)
+set_tests_properties(nodes_ros2_bridge_cli_test PROPERTIES LABELS "dds;cli" TIMEOUT 60
+  ENVIRONMENT "CYCLONEDDS_URI=;TWISTMOCAP_DDS=;ROS_DOMAIN_ID="
+  ENVIRONMENT_MODIFICATION "FASTRTPS_DEFAULT_PROFILES_FILE=unset:")
