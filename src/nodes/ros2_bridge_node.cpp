@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <condition_variable>
+#include <deque>
 #include <mutex>
 #include <variant>
 #include <vector>
@@ -20,7 +21,7 @@ struct Ros2BridgeNode::Impl {
 
   mutable std::mutex mutex;
   mutable std::condition_variable input_cv, handled_cv;
-  std::vector<Input> queue;  ///< one queue for both: a calibration is applied between the frames it arrived among
+  std::deque<Input> queue;  ///< one queue for both: a calibration is applied between the frames it arrived among
   bool stop = false;
   std::uint64_t handled = 0;
   Ros2BridgeNodeCounters counters;
@@ -31,13 +32,21 @@ struct Ros2BridgeNode::Impl {
   void push(Input in) {
     {
       std::lock_guard lock(mutex);
+      if (queue.size() >= params.queue_capacity) {  // the ROS side cannot keep up: drop the oldest frame
+        const auto oldest = std::find_if(queue.begin(), queue.end(),
+                                         [](const Input& i) { return std::holds_alternative<bus::Skeleton>(i); });
+        if (oldest != queue.end()) {
+          queue.erase(oldest);
+          ++counters.skeletons_dropped;
+        }
+      }
       queue.push_back(std::move(in));
       counters.queue_high_water = std::max<std::uint64_t>(counters.queue_high_water, queue.size());
     }
     input_cv.notify_one();
   }
 
-  void handle(std::vector<Input>& batch) {
+  void handle(std::deque<Input>& batch) {
     for (const Input& in : batch) {
       if (const auto* s = std::get_if<bus::Skeleton>(&in)) bridge.on_skeleton(*s);
       else bridge.on_calibration(std::get<bus::Calibration>(in));
@@ -79,7 +88,7 @@ Ros2BridgeNode::~Ros2BridgeNode() {
 }
 
 void Ros2BridgeNode::spin_once() {
-  std::vector<Impl::Input> batch;
+  std::deque<Impl::Input> batch;
   {
     std::lock_guard lock(impl_->mutex);
     batch.swap(impl_->queue);
@@ -94,7 +103,7 @@ void Ros2BridgeNode::run() {
       I.params.duration_s ? Clock::now() + std::chrono::duration_cast<Clock::duration>(
                                                std::chrono::duration<double>(*I.params.duration_s))
                           : Clock::time_point::max();
-  std::vector<Impl::Input> batch;
+  std::deque<Impl::Input> batch;
   for (;;) {
     {
       std::unique_lock lock(I.mutex);

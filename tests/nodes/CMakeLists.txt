@@ -63,3 +63,5 @@ add_test(NAME nodes_ros2_bridge_cli_test
 set_tests_properties(nodes_ros2_bridge_cli_test PROPERTIES LABELS "dds;cli" TIMEOUT 60
   ENVIRONMENT "CYCLONEDDS_URI=;TWISTMOCAP_DDS=;ROS_DOMAIN_ID="
   ENVIRONMENT_MODIFICATION "FASTRTPS_DEFAULT_PROFILES_FILE=unset:")
+# tf / joint_states conversions allocate nothing per frame (own binary: it replaces operator new).
+twistmocap_unit_test(nodes_ros2_no_alloc_test SOURCES ros2_no_alloc_test.cpp LIBS twistmocap_nodes)

@@ -404,9 +404,17 @@ TEST(Ros2Bridge, TfStaticHoldsEverySubjectsSensorFramesAndPointsTheRightWay) {
       Eigen::Quaterniond(Eigen::AngleAxisd(2.0, Eigen::Vector3d(1, -2, 0.5).normalized()));
   rig.bridge.on_calibration(calibration_message(7, mounts7, 2));
   ASSERT_EQ(rig.tf_static().size(), 3u);
-  const TFMessage& latest = rig.tf_static()[2];
+  const TFMessage latest = rig.tf_static()[2];
   EXPECT_EQ(count_prefix(latest, kNs), kSegmentCount);
   EXPECT_EQ(count_prefix(latest, "twistmocap/subject9/"), kSegmentCount);
+
+  // subject 9's calibration reset (every segment pending): its sensor frames leave tf_static
+  bus::Calibration reset = calibration_message(9, mounts9, 2);
+  for (auto& seg : reset.segments) seg.status = bus::SegmentCalibrationStatus::Pending;
+  rig.bridge.on_calibration(reset);
+  ASSERT_EQ(rig.tf_static().size(), 4u);
+  EXPECT_EQ(rig.tf_static()[3].transforms.size(), kSegmentCount);
+  EXPECT_EQ(count_prefix(rig.tf_static()[3], "twistmocap/subject9/"), 0u);
 
   // Direction: world_T_segment (tf) · segment_T_sensor (tf_static) = the sensor's world
   // orientation as the simulator has it (world_R_earth · earth_R_sensor, posed_sensors.hpp).
@@ -567,6 +575,23 @@ TEST(Ros2BridgeNode, ReadsOneParticipantWritesTheOther) {
   EXPECT_EQ(ros.written<bus::ros2::String>("rt/twistmocap/subject7/robot_description").size(), 1u);
   EXPECT_TRUE(ours.written<TFMessage>().empty());
   EXPECT_TRUE(ours.written<bus::ros2::String>("rt/twistmocap/subject7/robot_description").empty());
+}
+
+TEST(Ros2BridgeNode, AFullQueueDropsTheOldestFramesNeverACalibration) {
+  test::FakeParticipant bus;
+  const BodyModel model = make_body_model(1.75);
+  Ros2BridgeNodeParams p;
+  p.queue_capacity = 5;
+  Ros2BridgeNode node(bus, model, p);
+  const auto frame = truth_frame(model, BodyState::reference(), 0);
+  bus.deliver(calibration_message(7, make_mounts(model, default_sensor_map(), Placement::Tidy), 1));
+  for (int i = 0; i < 10; ++i) bus.deliver(skeleton_message(frame, 7, 100 + i));
+  node.spin_once();
+  const auto& tf = bus.written<TFMessage>();
+  ASSERT_EQ(tf.size(), 4u);  // capacity 5: the calibration and the 4 newest frames
+  for (std::size_t i = 0; i < 4; ++i) EXPECT_EQ(tf[i].transforms[0].header.stamp.nanosec, 106u + i);
+  EXPECT_EQ(bus.written<TFMessage>("rt/tf_static").size(), 1u);
+  EXPECT_EQ(node.counters().skeletons_dropped, 6u);
 }
 
 TEST(Ros2BridgeNode, RunStopsAfterItsDuration) {

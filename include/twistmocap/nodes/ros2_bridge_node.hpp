@@ -24,11 +24,15 @@ struct Ros2BridgeNodeParams {
   Ros2BridgeParams bridge;
   std::optional<double> duration_s;                 ///< run() stops after this long
   std::string skeleton_topic, calibration_topic;    ///< empty: the standard names
+  /// Messages waiting at most (10 s of one subject at 40 Hz); beyond, the oldest skeleton is
+  /// dropped (counted), never a calibration.
+  std::size_t queue_capacity = 400;
 };
 
 struct Ros2BridgeNodeCounters {
   Ros2BridgeCounters bridge;
   std::uint64_t queue_high_water = 0;  ///< most messages waiting at once
+  std::uint64_t skeletons_dropped = 0; ///< dropped from a full queue
 };
 
 class Ros2BridgeNode {

@@ -49,8 +49,8 @@ enum class TfScope : std::uint8_t {
 /// transform age — lookups at newer stamps fail with an extrapolation error, RViz marks the link
 /// "No transform" and so its subtree lacks a path to the world — rather than a pose we do not
 /// have. (A valid child of such a segment still gets its transform to it: that relative pose is
-/// known.) Returns the number of segments skipped so. No allocation once `out` and its
-/// strings have reached their size (the message is meant to be reused frame after frame).
+/// known.) Returns the number of segments skipped so. No allocation when `out` is reused
+/// frame after frame while the set of valid segments stays the same.
 std::size_t skeleton_tf(const bus::Skeleton& skeleton, std::string_view prefix, std::string_view world_frame,
                         TfScope scope, bus::ros2::TFMessage& out);
 
@@ -59,7 +59,7 @@ std::size_t skeleton_tf(const bus::Skeleton& skeleton, std::string_view prefix, 
 /// io::urdf_joint_positions of parent_R_child = world_R_parent⁻¹ · world_R_child [rad];
 /// velocity and effort empty. Only the joints whose parent and child segments are both valid
 /// are listed (a JointState may name a subset: robot_state_publisher keeps the others' last
-/// positions); returns the number of URDF joints left out.
+/// positions); returns the number of URDF joints left out. Reused: no allocation, as skeleton_tf.
 std::size_t skeleton_joint_state(const bus::Skeleton& skeleton, bus::ros2::JointState& out);
 
 /// The calibration's fixed sensor frames: for each segment with status Calibrated,
