@@ -82,6 +82,7 @@ int run_ros2_bridge(Ros2BridgeOptions o) {
     if (p.bridge.robot_description) print_topic("robot_description", c.robot_description);
     if (c.ignored_subject) fmt::print("  {} messages of subjects the namespace cannot name\n", c.ignored_subject);
     if (c.bad_stamp) fmt::print("  {} messages with stamps outside ROS time\n", c.bad_stamp);
+    if (c.subject_errors) fmt::print("  {} subject(s) ignored, last: {}\n", c.subject_errors, c.last_error);
   }
   if (o.duration_s > 0 && c.skeletons == 0 && c.calibrations == 0 && !signals.received()) {
     fmt::print(stderr, "twistmocap ros2-bridge: nothing received from {} in {:g} s\n", describe(ours), o.duration_s);
@@ -89,7 +90,7 @@ int run_ros2_bridge(Ros2BridgeOptions o) {
   }
   const auto failures = c.tf.write_failures + c.tf_static.write_failures + c.joint_states.write_failures +
                         c.robot_description.write_failures;
-  return failures == 0 ? 0 : 1;
+  return failures == 0 && c.subject_errors == 0 ? 0 : 1;
 }
 
 }  // namespace

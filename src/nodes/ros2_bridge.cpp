@@ -94,6 +94,20 @@ Ros2Bridge::Subject* Ros2Bridge::subject(std::uint32_t subject_id) {
   if (const auto it = subjects_.find(subject_id); it != subjects_.end()) return it->second.get();
   const bool one_namespace = params_.namespace_pattern.find(kPlaceholder) == std::string::npos;
   if (one_namespace && !subjects_.empty()) return nullptr;  // its frames and topics are taken
+  std::unique_ptr<Subject> s;
+  try {
+    s = make_subject(subject_id);
+  } catch (const std::exception& e) {  // e.g. the middleware refused a writer: the others go on
+    ++counters_.subject_errors;
+    counters_.last_error = "subject " + std::to_string(subject_id) + ": " + e.what();
+  }
+  Subject* raw = s.get();
+  subjects_.emplace(subject_id, std::move(s));  // a failed subject stays null: not retried every frame
+  counters_.subjects = static_cast<std::uint32_t>(subjects_.size());
+  return raw;
+}
+
+std::unique_ptr<Ros2Bridge::Subject> Ros2Bridge::make_subject(std::uint32_t subject_id) {
   auto s = std::make_unique<Subject>();
   s->ros_namespace = subject_namespace(subject_id);
   s->prefix = bus::ros2_frame_prefix(s->ros_namespace);
@@ -114,10 +128,7 @@ Ros2Bridge::Subject* Ros2Bridge::subject(std::uint32_t subject_id) {
     urdf.robot_name = params_.robot_name;
     write(*s->robot_description, bus::ros2::String{io::body_model_urdf(model_, urdf)}, counters_.robot_description);
   }
-  Subject* raw = s.get();
-  subjects_.emplace(subject_id, std::move(s));
-  counters_.subjects = static_cast<std::uint32_t>(subjects_.size());
-  return raw;
+  return s;
 }
 
 void Ros2Bridge::on_skeleton(const bus::Skeleton& skeleton) {

@@ -64,18 +64,21 @@ struct Ros2BridgeCounters {
   std::uint64_t skeletons = 0;             ///< skeletons offered
   std::uint64_t calibrations = 0;          ///< calibrations offered
   std::uint64_t skipped_uncalibrated = 0;  ///< skeletons not calibrated: no tf, no joint_states
-  std::uint64_t ignored_subject = 0;       ///< skeletons/calibrations of a subject the pattern cannot name
+  std::uint64_t ignored_subject = 0;       ///< messages of a subject the pattern cannot name, or whose writers failed
   std::uint64_t bad_stamp = 0;             ///< stamps outside builtin_interfaces/Time: message dropped
   std::uint64_t segments_skipped = 0;      ///< tf transforms left out (invalid pose or parent pose)
   std::uint64_t tf_static_unchanged = 0;   ///< calibrations that changed no static transform
   Ros2TopicCounters tf, tf_static, joint_states, robot_description;
-  std::uint32_t subjects = 0;              ///< subjects with a namespace
+  std::uint32_t subjects = 0;              ///< subjects seen (with a namespace, or failed)
+  std::uint64_t subject_errors = 0;        ///< subjects whose writers could not be made: ignored
+  std::string last_error;                  ///< the last of those, for the log
 };
 
 class Ros2Bridge {
  public:
   /// Throws std::invalid_argument for a bad namespace pattern, world frame or robot name;
-  /// BusError when a writer cannot be made (also later, when a subject appears).
+  /// BusError when the tf writers cannot be made. A subject's writers that cannot be made later
+  /// (when it appears) are counted in subject_errors and that subject is ignored.
   Ros2Bridge(bus::Participant& participant, BodyModel model, Ros2BridgeParams params = {});
   ~Ros2Bridge();
   Ros2Bridge(const Ros2Bridge&) = delete;
@@ -92,7 +95,8 @@ class Ros2Bridge {
 
  private:
   struct Subject;
-  Subject* subject(std::uint32_t subject_id);
+  Subject* subject(std::uint32_t subject_id);  ///< null: ignore the message
+  std::unique_ptr<Subject> make_subject(std::uint32_t subject_id);
   void write_tf_static();
 
   bus::Participant& participant_;
