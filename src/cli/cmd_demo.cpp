@@ -28,6 +28,7 @@
 #include "commands.hpp"
 #include "signals.hpp"
 #include "twistmocap/bus/participant.hpp"
+#include "twistmocap/bus/error.hpp"
 #include "twistmocap/bus/ros2_names.hpp"
 #include "twistmocap/core/angles/inter_segment_angles.hpp"
 #include "twistmocap/core/angles/joint_angles.hpp"

@@ -31,7 +31,7 @@ Eigen::Quaterniond to_enu(const Eigen::Quaterniond& earth_R_sensor, io::Ros2Eart
   return frame == io::Ros2EarthFrame::Ned ? enu_R_ned() * earth_R_sensor : earth_R_sensor;
 }
 
-std::optional<std::int64_t> stamp_ns(const bus::ros2::Time& t) {
+std::optional<std::int64_t> checked_stamp_ns(const bus::ros2::Time& t) {
   if (t.nanosec >= 1'000'000'000u || t.sec < 0) return std::nullopt;
   return static_cast<std::int64_t>(t.sec) * 1'000'000'000 + static_cast<std::int64_t>(t.nanosec);
 }
@@ -51,7 +51,7 @@ Ros2ImuConverter::Ros2ImuConverter(std::uint32_t subject_id, SensorId sensor, io
 
 std::variant<bus::ImuSample, Ros2ImuRejection> Ros2ImuConverter::convert(const bus::ros2::Imu& m,
                                                                         std::int64_t receive_ns) {
-  const std::optional<std::int64_t> stamp = stamp_ns(m.header.stamp);
+  const std::optional<std::int64_t> stamp = checked_stamp_ns(m.header.stamp);
   if (!stamp) return Ros2ImuRejection::BadStamp;
   const bool orientation = has_orientation(m);
   const bool gyro = has_angular_velocity(m), acc = has_linear_acceleration(m);

@@ -93,10 +93,10 @@ TEST(Ros2ImuConversion, NedToEnuMapsNorthEastDownAndGravityPointsDown) {
 }
 
 TEST(Ros2ImuConversion, StampsAreSecondsTimesTenToTheNinePlusNanoseconds) {
-  EXPECT_EQ(stamp_ns({12, 345}), 12'000'000'345);
-  EXPECT_EQ(stamp_ns({2'000'000'000, 999'999'999}), 2'000'000'000'999'999'999);
-  EXPECT_FALSE(stamp_ns({12, 1'000'000'000}));
-  EXPECT_FALSE(stamp_ns({-1, 0}));
+  EXPECT_EQ(checked_stamp_ns({12, 345}), 12'000'000'345);
+  EXPECT_EQ(checked_stamp_ns({2'000'000'000, 999'999'999}), 2'000'000'000'999'999'999);
+  EXPECT_FALSE(checked_stamp_ns({12, 1'000'000'000}));
+  EXPECT_FALSE(checked_stamp_ns({-1, 0}));
 }
 
 TEST(Ros2ImuConversion, EnuOrientationAndRawFieldsArePassedBitForBit) {

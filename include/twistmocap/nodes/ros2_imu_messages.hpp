@@ -67,7 +67,7 @@ Eigen::Quaterniond enu_R_ned();
 Eigen::Quaterniond to_enu(const Eigen::Quaterniond& earth_R_sensor, io::Ros2EarthFrame frame);
 
 /// builtin_interfaces/Time as nanoseconds (sec·10⁹ + nanosec); nullopt when nanosec ≥ 10⁹ or sec < 0.
-std::optional<std::int64_t> stamp_ns(const bus::ros2::Time& t);
+std::optional<std::int64_t> checked_stamp_ns(const bus::ros2::Time& t);
 
 /// The message carries an orientation (orientation_covariance[0] ≠ −1).
 inline bool has_orientation(const bus::ros2::Imu& m) { return m.orientation_covariance[0] != -1.0; }
