@@ -41,6 +41,7 @@ struct FusionOptions {
   // ROS 2 (docs/ros2.md)
   bool ros2 = false;
   nodes::Ros2BridgeParams ros2_bridge;
+  bool ros2_tf_root_only = false;
   bool ros2_imu = false;
 };
 
@@ -78,7 +79,9 @@ int run_fusion(const FusionOptions& o) {
   // after each Skeleton / Calibration is written — the ROS topics cost no extra DDS hop.
   std::unique_ptr<nodes::Ros2Bridge> bridge;
   if (o.ros2) {
-    bridge = std::make_unique<nodes::Ros2Bridge>(*participant, model, o.ros2_bridge);
+    nodes::Ros2BridgeParams bp = o.ros2_bridge;
+    if (o.ros2_tf_root_only) bp.tf_scope = nodes::TfScope::RootOnly;
+    bridge = std::make_unique<nodes::Ros2Bridge>(*participant, model, bp);
     p.on_skeleton = [b = bridge.get()](const bus::Skeleton& s) { b->on_skeleton(s); };
     p.on_calibration = [b = bridge.get()](const bus::Calibration& c) { b->on_calibration(c); };
   }
@@ -184,6 +187,9 @@ void register_fusion(CLI::App& app, int& exit_code) {
       ->group(g);
   sub->add_option("--ros2-world-frame", o->ros2_bridge.world_frame,
                   "tf parent of every pelvis (e.g. map, odom; default <namespace>/world per subject)")
+      ->group(g);
+  sub->add_flag("--ros2-tf-root-only", o->ros2_tf_root_only,
+                "On rt/tf only world -> pelvis: robot_state_publisher draws the rest from joint_states and the URDF")
       ->group(g);
   sub->add_flag("--ros2-imu", o->ros2_imu,
                 "Also take sensor_msgs/Imu from ROS 2 IMU drivers, as the ros2_imu section of --sensors says "
