@@ -43,3 +43,30 @@ set_tests_properties(nodes_command_cli_test PROPERTIES LABELS dds TIMEOUT 120
 
 # The fusion node's logic on a fake participant (tests/support/fake_participant.hpp): no DDS.
 twistmocap_unit_test(nodes_fusion_node_test SOURCES fusion_node_test.cpp LIBS twistmocap_nodes)
+# ROS 2 Imu input (conversion, routing, rejections) into the fusion node on a fake participant: no DDS.
+twistmocap_unit_test(nodes_ros2_imu_input_test SOURCES ros2_imu_input_test.cpp LIBS twistmocap_nodes)
+# ROS 2 Imu from real writers of each vendor into Ros2ImuInput of each vendor (domain 165).
+twistmocap_nodes_test(nodes_ros2_imu_dds_test DOMAIN 165 LABELS "dds;cross_vendor;ros2" SOURCES ros2_imu_dds_test.cpp)
+target_include_directories(nodes_ros2_imu_dds_test PRIVATE ${PROJECT_SOURCE_DIR}/tests)  # support/: fake bus, posed sensors
+
+# The ROS 2 bridge on a fake participant: conversions, writers, the standalone node, and the
+# independent FK check (the published URDF through liburdfdom + orocos-kdl, posed by the
+# published joint_states, against the published tf) when both libraries are installed.
+twistmocap_unit_test(nodes_ros2_bridge_test SOURCES ros2_messages_test.cpp ros2_bridge_test.cpp LIBS twistmocap_nodes)
+find_package(orocos_kdl QUIET)
+find_package(urdfdom QUIET)
+if(orocos_kdl_FOUND AND urdfdom_FOUND)
+  target_link_libraries(nodes_ros2_bridge_test PRIVATE ${orocos_kdl_LIBRARIES} urdfdom::urdfdom_model)
+  target_include_directories(nodes_ros2_bridge_test SYSTEM PRIVATE ${orocos_kdl_INCLUDE_DIRS})
+  target_compile_definitions(nodes_ros2_bridge_test PRIVATE TWISTMOCAP_HAVE_URDFDOM)
+endif()
+# The standalone bridge between real participants, every vendor pair (domain 157).
+twistmocap_nodes_test(nodes_ros2_bridge_dds_test DOMAIN 157 LABELS "dds;cross_vendor;ros2" SOURCES ros2_bridge_dds_test.cpp)
+# `twistmocap ros2-bridge` help, usage errors, an empty bus (domain 158).
+add_test(NAME nodes_ros2_bridge_cli_test
+         COMMAND ${CMAKE_COMMAND} -DEXE=$<TARGET_FILE:twistmocap> -DDOMAIN=158 -P ${CMAKE_CURRENT_SOURCE_DIR}/ros2_bridge_cli.cmake)
+set_tests_properties(nodes_ros2_bridge_cli_test PROPERTIES LABELS "dds;cli" TIMEOUT 60
+  ENVIRONMENT "CYCLONEDDS_URI=;TWISTMOCAP_DDS=;ROS_DOMAIN_ID="
+  ENVIRONMENT_MODIFICATION "FASTRTPS_DEFAULT_PROFILES_FILE=unset:")
+# tf / joint_states conversions allocate nothing per frame (own binary: it replaces operator new).
+twistmocap_unit_test(nodes_ros2_no_alloc_test SOURCES ros2_no_alloc_test.cpp LIBS twistmocap_nodes)
