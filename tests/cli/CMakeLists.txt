@@ -13,3 +13,9 @@ add_test(NAME cli.urdf
          COMMAND ${CMAKE_COMMAND} -DEXE=$<TARGET_FILE:twistmocap> -DWORK=${CMAKE_CURRENT_BINARY_DIR}/work/urdf
                  -DDATA=${PROJECT_SOURCE_DIR}/tests/data -P ${CMAKE_CURRENT_SOURCE_DIR}/urdf_cli.cmake)
 set_tests_properties(cli.urdf PROPERTIES LABELS "unit;cli" TIMEOUT 60)
+add_test(NAME cli.fusion_ros2
+         COMMAND ${CMAKE_COMMAND} -DEXE=$<TARGET_FILE:twistmocap> -DDOMAIN=166 -DCONFIG=${PROJECT_SOURCE_DIR}/config
+                 -P ${CMAKE_CURRENT_SOURCE_DIR}/fusion_ros2_cli.cmake)
+set_tests_properties(cli.fusion_ros2 PROPERTIES LABELS "dds;cli" TIMEOUT 60
+  ENVIRONMENT "CYCLONEDDS_URI=;TWISTMOCAP_DDS=;ROS_DOMAIN_ID="
+  ENVIRONMENT_MODIFICATION "FASTRTPS_DEFAULT_PROFILES_FILE=unset:")
