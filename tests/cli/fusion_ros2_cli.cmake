@@ -4,13 +4,6 @@
 # runs, says so, and reports the ROS inputs it subscribed (exit 1: nothing received).
 include(${CMAKE_CURRENT_LIST_DIR}/../support/run_cli.cmake)
 
-function(expect_in text what)
-  string(FIND "${text}" "${what}" at)
-  if(at EQUAL -1)
-    message(FATAL_ERROR "expected \"${what}\" in:\n${text}")
-  endif()
-endfunction()
-
 run(0 out fusion --help)
 foreach(s "--ros2" "--ros2-namespace" "{subject}" "--ros2-world-frame" "--ros2-tf-root-only" "--ros2-imu"
           "ROS_DOMAIN_ID" "ros2_imu_example.yaml")

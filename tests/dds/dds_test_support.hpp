@@ -13,6 +13,8 @@
 #include <type_traits>
 #include <vector>
 
+#include <gtest/gtest.h>
+
 #include "twistmocap/bus/participant.hpp"
 
 #ifndef TWISTMOCAP_TEST_DOMAIN_ID
@@ -126,6 +128,21 @@ bool publish_until(Writer<T>& writer, Collector<C>& collector,
     if (collector.wait_until(done, period)) return true;
   }
   return false;
+}
+
+/// publish_until's condition: at least n samples arrived.
+inline auto at_least(std::size_t n) {
+  return [n](const auto& samples, const auto&) { return samples.size() >= n; };
+}
+
+/// A writer vendor and a reader vendor: the parameter of tests run per vendor pair.
+struct VendorPair {
+  Vendor writer;
+  Vendor reader;
+};
+
+inline std::string vendor_pair_name(const testing::TestParamInfo<VendorPair>& info) {
+  return std::string(name(info.param.writer)) + "_to_" + std::string(name(info.param.reader));
 }
 
 }  // namespace twistmocap::bus::test

@@ -15,15 +15,6 @@
 namespace twistmocap::bus::test {
 namespace {
 
-struct Combo {
-  Vendor writer;
-  Vendor reader;
-};
-
-std::string combo_name(const testing::TestParamInfo<Combo>& info) {
-  return std::string(name(info.param.writer)) + "_to_" + std::string(name(info.param.reader));
-}
-
 // Every field distinct and non-default, so a swapped or dropped field shows.
 ImuSample make_imu(std::uint32_t subject, std::uint32_t sensor, int i) {
   ImuSample s;
@@ -108,12 +99,7 @@ struct Link {
   std::unique_ptr<Writer<T>> writer;
 };
 
-/// publish_until's condition: at least n samples arrived.
-auto at_least(std::size_t n) {
-  return [n](const auto& samples, const auto&) { return samples.size() >= n; };
-}
-
-class PubSub : public testing::TestWithParam<Combo> {
+class PubSub : public testing::TestWithParam<VendorPair> {
  protected:
   std::unique_ptr<Participant> writer_side() { return make_participant(loopback(GetParam().writer, "test_writer")); }
   std::unique_ptr<Participant> reader_side() { return make_participant(loopback(GetParam().reader, "test_reader")); }
@@ -422,14 +408,14 @@ TEST(BadOptions, UnresolvablePeerIsOneLineError) {
 
 #if TWISTMOCAP_CROSS_VENDOR
 INSTANTIATE_TEST_SUITE_P(CrossVendor, PubSub,
-                         testing::Values(Combo{Vendor::FastDds, Vendor::Cyclone},
-                                         Combo{Vendor::Cyclone, Vendor::FastDds}),
-                         combo_name);
+                         testing::Values(VendorPair{Vendor::FastDds, Vendor::Cyclone},
+                                         VendorPair{Vendor::Cyclone, Vendor::FastDds}),
+                         vendor_pair_name);
 #else
 INSTANTIATE_TEST_SUITE_P(SameVendor, PubSub,
-                         testing::Values(Combo{Vendor::FastDds, Vendor::FastDds},
-                                         Combo{Vendor::Cyclone, Vendor::Cyclone}),
-                         combo_name);
+                         testing::Values(VendorPair{Vendor::FastDds, Vendor::FastDds},
+                                         VendorPair{Vendor::Cyclone, Vendor::Cyclone}),
+                         vendor_pair_name);
 #endif
 
 }  // namespace

@@ -15,15 +15,6 @@
 namespace twistmocap::bus::test {
 namespace {
 
-struct Combo {
-  Vendor writer;
-  Vendor reader;
-};
-
-std::string combo_name(const testing::TestParamInfo<Combo>& info) {
-  return std::string(name(info.param.writer)) + "_to_" + std::string(name(info.param.reader));
-}
-
 /// A DDS topic name as a ROS node would use ("rt/…"), unique per test.
 std::string ros_topic(const std::string& base) { return "rt/" + unique_topic(base); }
 
@@ -89,11 +80,7 @@ ros2::Imu make_imu(int i) {
 /// The run index a sample carries in its stamp (header(i, …)).
 int index_of(const ros2::Header& h) { return h.stamp.sec - 1'700'000'000; }
 
-auto at_least(std::size_t n) {
-  return [n](const auto& samples, const auto&) { return samples.size() >= n; };
-}
-
-class Ros2Wire : public testing::TestWithParam<Combo> {
+class Ros2Wire : public testing::TestWithParam<VendorPair> {
  protected:
   std::unique_ptr<Participant> writer_side() { return make_participant(loopback(GetParam().writer, "ros2_writer")); }
   std::unique_ptr<Participant> reader_side() { return make_participant(loopback(GetParam().reader, "ros2_reader")); }
@@ -260,13 +247,13 @@ TEST_P(Ros2Wire, KeylessTopicRefusesDispose) {
 }
 
 INSTANTIATE_TEST_SUITE_P(SameVendor, Ros2Wire,
-                         testing::Values(Combo{Vendor::FastDds, Vendor::FastDds},
-                                         Combo{Vendor::Cyclone, Vendor::Cyclone}),
-                         combo_name);
+                         testing::Values(VendorPair{Vendor::FastDds, Vendor::FastDds},
+                                         VendorPair{Vendor::Cyclone, Vendor::Cyclone}),
+                         vendor_pair_name);
 INSTANTIATE_TEST_SUITE_P(CrossVendor, Ros2Wire,
-                         testing::Values(Combo{Vendor::FastDds, Vendor::Cyclone},
-                                         Combo{Vendor::Cyclone, Vendor::FastDds}),
-                         combo_name);
+                         testing::Values(VendorPair{Vendor::FastDds, Vendor::Cyclone},
+                                         VendorPair{Vendor::Cyclone, Vendor::FastDds}),
+                         vendor_pair_name);
 
 }  // namespace
 }  // namespace twistmocap::bus::test

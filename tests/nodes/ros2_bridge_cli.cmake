@@ -3,13 +3,6 @@
 # and on an empty bus it runs for its duration and reports that nothing came (exit 1).
 include(${CMAKE_CURRENT_LIST_DIR}/../support/run_cli.cmake)
 
-function(expect_in text what)
-  string(FIND "${text}" "${what}" at)
-  if(at EQUAL -1)
-    message(FATAL_ERROR "expected \"${what}\" in:\n${text}")
-  endif()
-endfunction()
-
 run(0 out ros2-bridge --help)
 foreach(s "fusion --ros2" "ROS_DOMAIN_ID" "--ros2-namespace" "{subject}" "--ros2-world-frame" "--no-tf"
           "--no-joint-states" "--tf-root-only" "--height" "--domain")

@@ -7,3 +7,11 @@ function(run expect out)
   endif()
   set(${out} "${so}${se}" PARENT_SCOPE)
 endfunction()
+
+# expect_in(<text> <what>): fails the test unless <what> occurs in <text>.
+function(expect_in text what)
+  string(FIND "${text}" "${what}" at)
+  if(at EQUAL -1)
+    message(FATAL_ERROR "expected \"${what}\" in:\n${text}")
+  endif()
+endfunction()

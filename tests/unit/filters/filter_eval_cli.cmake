@@ -9,13 +9,6 @@ file(MAKE_DIRECTORY ${WORK}/results)
 
 include(${CMAKE_CURRENT_LIST_DIR}/../../support/run_cli.cmake)
 
-function(expect_in text what)
-  string(FIND "${text}" "${what}" at)
-  if(at EQUAL -1)
-    message(FATAL_ERROR "expected '${what}' in:\n${text}")
-  endif()
-endfunction()
-
 function(expect_match text regex)
   if(NOT "${text}" MATCHES "${regex}")
     message(FATAL_ERROR "expected a match of '${regex}' in:\n${text}")
