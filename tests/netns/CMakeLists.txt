@@ -16,3 +16,28 @@ foreach(run IN LISTS _netns_runs)
                    ${v_imu} ${v_fusion} ${v_echo} ${domain})
   set_tests_properties(${name} PROPERTIES LABELS "netns;dds" SKIP_RETURN_CODE 77 TIMEOUT 120)
 endforeach()
+
+# An independent ROS 2 implementation from npm (tests/ros2, installed by .ci/install-npm.sh)
+# decodes what our participants publish, in a network namespace of its own with multicast
+# on its loopback only (ros2_client.sh; needs root; skipped otherwise). Label `ros2`.
+set(_ros2_client_runs
+  "imu\;fastdds\;223" "imu\;cyclone\;224"
+  "fixture\;fastdds\;225\;republish\;present" "fixture\;cyclone\;226\;republish\;present"
+  # Late joiner: the latched topics are written once, before the client exists.
+  "late_joiner\;cyclone\;228\;once\;present")
+foreach(run IN LISTS _ros2_client_runs)
+  list(GET run 0 mode)
+  list(GET run 1 vendor)
+  list(GET run 2 domain)
+  set(name ros2_client_${mode}_${vendor})
+  if(mode STREQUAL "imu")
+    set(args imu)
+  else()
+    list(GET run 3 latched)
+    list(GET run 4 expect)
+    set(args fixture $<TARGET_FILE:ros2_fixture_publisher> ${latched} ${expect})
+  endif()
+  add_test(NAME ${name}
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/ros2_client.sh $<TARGET_FILE:twistmocap> ${vendor} ${domain} ${args})
+  set_tests_properties(${name} PROPERTIES LABELS "netns;dds;ros2" SKIP_RETURN_CODE 77 TIMEOUT 90)
+endforeach()
