@@ -22,9 +22,14 @@ endforeach()
 # on its loopback only (ros2_client.sh; needs root; skipped otherwise). Label `ros2`.
 set(_ros2_client_runs
   "imu\;fastdds\;223" "imu\;cyclone\;224"
+  # Latched topics rewritten every second, the client joining once they exist.
   "fixture\;fastdds\;225\;republish\;present" "fixture\;cyclone\;226\;republish\;present"
-  # Late joiner: the latched topics are written once, before the client exists.
-  "late_joiner\;cyclone\;228\;once\;present")
+  # Late joiner: the latched topics are written once, before the client exists — only
+  # transient local (a reliable writer's history, repaired on the client's ACKNACK) delivers.
+  "late_joiner\;fastdds\;227\;once\;present" "late_joiner\;cyclone\;228\;once\;present"
+  # The unfixed library replies to Fast DDS writers on the wrong port (tests/ros2/rtps_fixes.mjs):
+  # no late-joiner sample then. Asserted, so that a library change shows.
+  "late_joiner_library_acknack\;fastdds\;229\;once\;absent\;--library-acknack")
 foreach(run IN LISTS _ros2_client_runs)
   list(GET run 0 mode)
   list(GET run 1 vendor)
@@ -33,9 +38,8 @@ foreach(run IN LISTS _ros2_client_runs)
   if(mode STREQUAL "imu")
     set(args imu)
   else()
-    list(GET run 3 latched)
-    list(GET run 4 expect)
-    set(args fixture $<TARGET_FILE:ros2_fixture_publisher> ${latched} ${expect})
+    list(SUBLIST run 3 -1 fixture_args)
+    set(args fixture $<TARGET_FILE:ros2_fixture_publisher> ${fixture_args})
   endif()
   add_test(NAME ${name}
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/ros2_client.sh $<TARGET_FILE:twistmocap> ${vendor} ${domain} ${args})

@@ -7,12 +7,13 @@
 #
 # usage: ros2_client.sh <twistmocap binary> <vendor> <domain> imu
 #          `twistmocap imu` publishes twistmocap/imu; check_imu.mjs checks the decoded values.
-#        ros2_client.sh <twistmocap binary> <vendor> <domain> fixture <fixture binary> <latched> <expect>
+#        ros2_client.sh <twistmocap binary> <vendor> <domain> fixture <fixture binary> <latched> <expect> [client option...]
 #          ros2_fixture_publisher publishes rt/tf, rt/tf_static, rt/test/joint_states and
 #          rt/test/robot_description; check_fixture.mjs compares with what it wrote.
 #          <latched>: republish (latched topics rewritten every second) | once (written once
 #          before the client starts: only transient local can deliver them to it);
-#          <expect>: present | absent — what the latched topics must do (absent: a known limit).
+#          <expect>: present | absent — what the latched topics must do (absent: a known limit);
+#          client options go to ros2_listen.mjs (e.g. --library-acknack).
 # exit 0 pass, 1 fail, 77 skipped (not root / no netns support / no node).
 set -u
 BIN=$1; VENDOR=$2; DOMAIN=$3; MODE=$4
@@ -73,7 +74,7 @@ case "$MODE" in
     node "$CLIENT_DIR/check_imu.mjs" "$WORK/client.jsonl" "$RTPS_VENDOR" 300 || { show_logs; exit 1; }
     ;;
   fixture)
-    FIXTURE=$5; LATCHED=$6; EXPECT=$7
+    FIXTURE=$5; LATCHED=$6; EXPECT=$7; CLIENT_OPTIONS=("${@:8}")
     case "$LATCHED" in
       republish) period=1000 ;;
       once) period=0 ;;
@@ -97,7 +98,7 @@ case "$MODE" in
              "rt/test/robot_description:std_msgs/msg/String:reliable-transient_local-1:$latched_count"; do
       topics+=(--topic "$t")
     done
-    in_ns "${LISTEN[@]}" "${topics[@]}" --duration "$wait_s" 2>"$WORK/client.log"; rc=$?
+    in_ns "${LISTEN[@]}" "${CLIENT_OPTIONS[@]}" "${topics[@]}" --duration "$wait_s" 2>"$WORK/client.log"; rc=$?
     # Absent: the client is short of the (unreachable) latched count by design: exit 1 is expected.
     if [ $rc -ne 0 ] && ! { [ "$EXPECT" = absent ] && [ $rc -eq 1 ]; }; then
       echo "FAIL: client exited $rc ($VENDOR fixture, latched $LATCHED)"; show_logs; exit 1

@@ -39,7 +39,8 @@ function diff(got, want, path = "") {
     if (typeof got !== "number") return `${path}: ${JSON.stringify(got)} is not a number`;
     return Math.abs(got - want) <= 1e-9 ? "" : `${path}: ${got} vs ${want}`;
   }
-  if (typeof want === "string") return got === want ? "" : `${path}: string differs (${String(got).slice(0, 60)} vs ${want.slice(0, 60)})`;
+  if (typeof want === "string")
+    return got === want ? "" : `${path}: ${JSON.stringify(String(got).slice(-40))} vs ${JSON.stringify(want.slice(-40))} (ends)`;
   if (Array.isArray(want)) {
     if (!Array.isArray(got)) return `${path}: not an array`;
     if (got.length !== want.length) return `${path}: length ${got.length} vs ${want.length}`;
@@ -61,6 +62,12 @@ function diff(got, want, path = "") {
     return "";
   }
   return got === want ? "" : `${path}: ${got} vs ${want}`;
+}
+
+/// A message's stamp as text (its header's, or its first transform's), to name the candidate.
+function stampOf(m) {
+  const t = m.header?.stamp ?? m.transforms?.[0]?.header?.stamp;
+  return t === undefined ? "" : `${t.sec}.${t.nanosec}`;
 }
 
 const v = new Verdict("check_fixture");
@@ -93,10 +100,13 @@ for (const [topic, t] of topics) {
   let matched = 0;
   for (const s of samples) {
     v.check(s.type === t.dds_type, `${topic}: sample type ${s.type}`);
-    // The written message this one is; else the difference to the nearest candidate.
-    let best = "no message written";
-    if (t.messages.some((m) => (best = diff(s.message, m)) === "")) ++matched;
-    else v.check(false, `${topic}: writer seq ${s.writer_seq} matches no written message (last difference ${best})`);
+    // The written message this one is; else the difference to the one with its stamp.
+    if (t.messages.some((m) => diff(s.message, m) === "")) {
+      ++matched;
+      continue;
+    }
+    const sameStamp = t.messages.find((m) => stampOf(m) === stampOf(s.message)) ?? t.messages[0];
+    v.check(false, `${topic}: writer seq ${s.writer_seq} matches no written message (${diff(s.message, sameStamp)})`);
   }
   if (isLatched && latched === "absent")
     v.check(samples.length === 0, `${topic}: ${samples.length} late-joiner samples arrived although expected absent — the limit is gone: update the test and docs`);

@@ -5,6 +5,7 @@
 //
 // usage: ros2_listen.mjs --domain N --topic NAME:TYPE:QOS[:COUNT] [--topic ...]
 //          [--duration S] [--count N] [--out FILE] [--address A] [--distro jazzy|humble] [-v]
+//          [--library-acknack]  (reply to writers as the unfixed library does: rtps_fixes.mjs 3.)
 //   TYPE  pkg/msg/Type (ROS 2; subscribed as pkg::msg::dds_::Type_) or a DDS name of ours
 //   QOS   <reliable|best_effort>-<volatile|transient_local>[-<depth>]
 //   COUNT samples wanted on that topic (default --count, itself default 1)
@@ -16,7 +17,7 @@
 // own network namespace, tests/netns/ros2_client.sh).
 import { createRequire } from "node:module";
 import fs from "node:fs";
-import "./rtps_fixes.mjs";
+import { useLibraryAckNack } from "./rtps_fixes.mjs";
 import { resolveType } from "./types.mjs";
 
 const require = createRequire(import.meta.url);
@@ -58,6 +59,7 @@ function parseArgs(argv) {
     else if (a === "--address") o.address = value();
     else if (a === "--distro") o.distro = value();
     else if (a === "-v" || a === "--verbose") o.verbose = true;
+    else if (a === "--library-acknack") useLibraryAckNack();
     else usage(`unknown argument ${a}`);
   }
   if (!Number.isInteger(o.domain) || o.domain < 0 || o.domain > 232) usage("--domain 0..232 required");
@@ -102,8 +104,8 @@ function qosOf(endpoint) {
   };
 }
 
-// The library creates every reader as NO_KEY; Fast DDS does not match a NO_KEY reader with a
-// keyed writer (topic kind). ROS types have no key; for our own keyed types the reader is made
+// The library creates every reader as NO_KEY; neither vendor matches a NO_KEY reader with a
+// keyed writer (topic kind; tested). ROS types have no key; for our own keyed types the reader is made
 // WITH_KEY by switching the kind the library reads while it creates the entity id.
 function subscribeWithKind(participant, opts, keyed) {
   if (!keyed) return participant.subscribe(opts);
