@@ -14,6 +14,9 @@
 #          before the client starts: only transient local can deliver them to it);
 #          <expect>: present | absent — what the latched topics must do (absent: a known limit);
 #          client options go to ros2_listen.mjs (e.g. --library-acknack).
+#        ros2_client.sh <twistmocap binary> <vendor> <domain> demo [demo option...]
+#          `twistmocap demo --ros2` runs; check_demo.mjs checks subject 1's tf, joint_states and
+#          robot_description against `twistmocap urdf --prefix twistmocap/subject1/`.
 # exit 0 pass, 1 fail, 77 skipped (not root / no netns support / no node).
 set -u
 BIN=$1; VENDOR=$2; DOMAIN=$3; MODE=$4
@@ -106,6 +109,19 @@ case "$MODE" in
     kill -TERM "${pids[0]}"; wait "${pids[0]}"; pids=()
     node "$CLIENT_DIR/check_fixture.mjs" "$WORK/client.jsonl" "$WORK/expected.jsonl" "$RTPS_VENDOR" 60 \
       --latched "$EXPECT" || { show_logs; exit 1; }
+    ;;
+  demo)
+    "$BIN" urdf --prefix twistmocap/subject1/ --out "$WORK/human.urdf" -q || { echo "FAIL: twistmocap urdf"; exit 1; }
+    in_ns "$BIN" demo --ros2 "${OURS[@]}" --quiet "${@:5}" >"$WORK/publisher.log" 2>&1 &
+    pids+=($!)
+    ns=rt/twistmocap/subject1/
+    in_ns "${LISTEN[@]}" --topic "rt/tf:tf2_msgs/msg/TFMessage:reliable-volatile-100:100" \
+      --topic "${ns}joint_states:sensor_msgs/msg/JointState:reliable-volatile-10:100" \
+      --topic "${ns}robot_description:std_msgs/msg/String:reliable-transient_local-1:1" \
+      --duration 60 2>"$WORK/client.log"; rc=$?
+    if [ $rc -ne 0 ]; then echo "FAIL: client exited $rc ($VENDOR demo)"; show_logs; exit 1; fi
+    node "$CLIENT_DIR/check_demo.mjs" "$WORK/client.jsonl" "$WORK/human.urdf" twistmocap/subject1/ "$ns" 100 ||
+      { show_logs; exit 1; }
     ;;
   *) echo "FAIL: unknown mode $MODE"; exit 1 ;;
 esac
