@@ -65,7 +65,10 @@ unset FASTRTPS_DEFAULT_PROFILES_FILE TWISTMOCAP_DDS
 OURS=(--dds "$VENDOR" --domain "$DOMAIN" --discovery subnet --interface 127.0.0.1)
 LISTEN=(node "$CLIENT_DIR/ros2_listen.mjs" --domain "$DOMAIN" --out "$WORK/client.jsonl")
 
-show_logs() { for f in "$WORK"/*.log; do echo "--- $(basename "$f")"; tail -n 20 "$f"; done; }
+show_logs() {
+  for f in "$WORK"/*.log; do echo "--- $(basename "$f")"; tail -n 20 "$f"; done
+  [ -f "$WORK/client.jsonl" ] && grep '"event":"decode_error"' "$WORK/client.jsonl" | head -n 3
+}
 
 case "$MODE" in
   imu)

@@ -129,7 +129,11 @@ bus::ros2::String robot_description() {
            "\"/><axis xyz=\"0 0 1\"/></joint>\n";
     ++i;
   }
-  return {xml + "</robot>\n"};
+  xml += "</robot>\n";
+  // CDR: length, characters, NUL. Make the payload need padding to a multiple of 4 (the
+  // decoder must tell padding from a layout mismatch).
+  while ((xml.size() + 1) % 4 != 1) xml += ' ';
+  return {xml};
 }
 
 }  // namespace

@@ -95,6 +95,15 @@ function jsonLine(value) {
   return JSON.stringify(value, (_k, v) => plain(v)) + "\n";
 }
 
+// A writer may pad the payload to a multiple of 4 (RTPS submessages are 4-aligned): Cyclone
+// says so in the encapsulation options (XTypes 1.3 §7.6.3.1.2: their two low bits count the
+// padding bytes), Fast DDS 2.9 sends zeros and options 0. More than that is a layout mismatch.
+function isPadding(payload, trailing) {
+  if (trailing > 3 || payload.length % 4 !== 0) return false;
+  const zeros = payload.subarray(payload.length - trailing).every((b) => b === 0);
+  return (payload[3] & 0x3) === trailing || ((payload[3] & 0x3) === 0 && zeros);
+}
+
 const enumName = (e, v) => (e[v] !== undefined ? e[v] : v);
 function qosOf(endpoint) {
   return {
@@ -155,7 +164,8 @@ async function main() {
     let message;
     try {
       message = t.reader.readMessage(serializedData);
-      if (t.reader.lastReadHadTrailingBytes()) throw new Error(`${serializedData.length - t.reader.lastReadByteLength()} trailing bytes`);
+      const trailing = serializedData.length - t.reader.lastReadByteLength();
+      if (trailing > 0 && !isPadding(serializedData, trailing)) throw new Error(`${trailing} trailing bytes`);
     } catch (e) {
       ++decodeFailures;
       write({ event: "decode_error", topic: t.name, type: publication.typeName, error: String(e.message ?? e), size: serializedData.length });
