@@ -29,7 +29,9 @@ set(_ros2_client_runs
   "late_joiner\;fastdds\;227\;once\;present" "late_joiner\;cyclone\;228\;once\;present"
   # The unfixed library replies to Fast DDS writers on the wrong port (tests/ros2/rtps_fixes.mjs):
   # no late-joiner sample then. Asserted, so that a library change shows.
-  "late_joiner_library_acknack\;fastdds\;229\;once\;absent\;--library-acknack")
+  "late_joiner_library_acknack\;fastdds\;229\;once\;absent\;--library-acknack"
+  # `twistmocap demo --ros2`: subject 1's tf, tf_static, joint_states, robot_description.
+  "demo\;fastdds\;230\;--motion\;upper_limb" "demo\;cyclone\;231\;--motion\;upper_limb")
 foreach(run IN LISTS _ros2_client_runs)
   list(GET run 0 mode)
   list(GET run 1 vendor)
@@ -37,6 +39,9 @@ foreach(run IN LISTS _ros2_client_runs)
   set(name ros2_client_${mode}_${vendor})
   if(mode STREQUAL "imu")
     set(args imu)
+  elseif(mode STREQUAL "demo")
+    list(SUBLIST run 3 -1 demo_args)
+    set(args demo ${demo_args})
   else()
     list(SUBLIST run 3 -1 fixture_args)
     set(args fixture $<TARGET_FILE:ros2_fixture_publisher> ${fixture_args})

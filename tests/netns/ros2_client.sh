@@ -15,8 +15,8 @@
 #          <expect>: present | absent — what the latched topics must do (absent: a known limit);
 #          client options go to ros2_listen.mjs (e.g. --library-acknack).
 #        ros2_client.sh <twistmocap binary> <vendor> <domain> demo [demo option...]
-#          `twistmocap demo --ros2` runs; check_demo.mjs checks subject 1's tf, joint_states and
-#          robot_description against `twistmocap urdf --prefix twistmocap/subject1/`.
+#          `twistmocap demo --ros2` runs; check_demo.mjs checks subject 1's tf, tf_static,
+#          joint_states and robot_description against `twistmocap urdf --prefix twistmocap/subject1/`.
 # exit 0 pass, 1 fail, 77 skipped (not root / no netns support / no node).
 set -u
 BIN=$1; VENDOR=$2; DOMAIN=$3; MODE=$4
@@ -121,6 +121,7 @@ case "$MODE" in
     in_ns "${LISTEN[@]}" --topic "rt/tf:tf2_msgs/msg/TFMessage:reliable-volatile-100:100" \
       --topic "${ns}joint_states:sensor_msgs/msg/JointState:reliable-volatile-10:100" \
       --topic "${ns}robot_description:std_msgs/msg/String:reliable-transient_local-1:1" \
+      --topic "rt/tf_static:tf2_msgs/msg/TFMessage:reliable-transient_local-1:1" \
       --duration 60 2>"$WORK/client.log"; rc=$?
     if [ $rc -ne 0 ]; then echo "FAIL: client exited $rc ($VENDOR demo)"; show_logs; exit 1; fi
     node "$CLIENT_DIR/check_demo.mjs" "$WORK/client.jsonl" "$WORK/human.urdf" twistmocap/subject1/ "$ns" 100 ||

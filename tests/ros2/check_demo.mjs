@@ -4,7 +4,7 @@
 // segment links (its links without the "_link" of the revolute chains' intermediate links)
 // under <prefix>world, rotations unit quaternions; joint_states names the URDF's movable
 // joints with as many finite positions; robot_description holds a URDF with the same links
-// and joints.
+// and joints; tf_static puts each <prefix>imu_<id> under a segment.
 //
 // usage: check_demo.mjs <client.jsonl> <urdf file> <prefix, e.g. twistmocap/subject1/> <ns topic
 //          prefix, e.g. rt/twistmocap/subject1/> <min tf and joint_states samples>
@@ -68,6 +68,16 @@ for (const m of joints.slice(0, 50)) {
   v.check(m.position.length === m.name.length && m.position.every(Number.isFinite), "joint_states positions");
 }
 
+// tf_static (after the calibration): each sensor's frame under its segment.
+const statics = samples("rt/tf_static");
+v.check(statics.length >= 1, "rt/tf_static: no sample");
+const imuFrame = new RegExp(`^${prefix.replace(/[/.]/g, "\\$&")}imu_[0-9]+$`);
+for (const m of statics)
+  for (const t of m.transforms) {
+    v.check(segments.includes(t.header.frame_id), `tf_static parent ${t.header.frame_id} is no segment`);
+    v.check(imuFrame.test(t.child_frame_id), `tf_static child ${t.child_frame_id} is no ${prefix}imu_<id>`);
+  }
+
 const description = samples(`${topicPrefix}robot_description`);
 v.check(description.length >= 1, "robot_description: no sample");
 for (const m of description) {
@@ -75,4 +85,4 @@ for (const m of description) {
   v.check(sameSet(got.links, urdf.links), "robot_description links differ from twistmocap urdf's");
   v.check(sameSet(got.joints, urdf.joints), "robot_description joints differ from twistmocap urdf's");
 }
-v.finish(`tf=${tf.length} (${children.size} frames) joint_states=${joints.length} (${urdf.joints.length} joints) robot_description=${description.length}`);
+v.finish(`tf=${tf.length} (${children.size} frames) tf_static=${statics.length} (${statics[0]?.transforms.length ?? 0} sensors) joint_states=${joints.length} (${urdf.joints.length} joints) robot_description=${description.length}`);
