@@ -30,8 +30,9 @@ set(_ros2_client_runs
   # The unfixed library replies to Fast DDS writers on the wrong port (tests/ros2/rtps_fixes.mjs):
   # no late-joiner sample then. Asserted, so that a library change shows.
   "late_joiner_library_acknack\;fastdds\;229\;once\;absent\;--library-acknack"
-  # `twistmocap demo --ros2`: subject 1's tf, tf_static, joint_states, robot_description.
-  "demo\;fastdds\;230\;--motion\;upper_limb" "demo\;cyclone\;231\;--motion\;upper_limb")
+  # `twistmocap demo --ros2`: subject 1's tf, tf_static, joint_states, robot_description
+  # (true orientations: the ROS output is under test here, not the onboard filter).
+  "demo\;fastdds\;230\;--motion\;upper_limb\;--source\;quaternion" "demo\;cyclone\;231\;--motion\;upper_limb\;--source\;quaternion")
 foreach(run IN LISTS _ros2_client_runs)
   list(GET run 0 mode)
   list(GET run 1 vendor)
@@ -49,4 +50,9 @@ foreach(run IN LISTS _ros2_client_runs)
   add_test(NAME ${name}
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/ros2_client.sh $<TARGET_FILE:twistmocap> ${vendor} ${domain} ${args})
   set_tests_properties(${name} PROPERTIES LABELS "netns;dds;ros2" SKIP_RETURN_CODE 77 TIMEOUT 90)
+  if(mode STREQUAL "demo")
+    # Four processes of ours plus the client on 2 cores: alone, or (seen under ASan) the IMU
+    # node's samples come later than the fusion's bounded wait and no calibration completes.
+    set_tests_properties(${name} PROPERTIES RUN_SERIAL TRUE)
+  endif()
 endforeach()

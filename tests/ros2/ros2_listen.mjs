@@ -4,7 +4,7 @@
 // definitions. Writes one JSON line per discovered publication and per decoded sample.
 //
 // usage: ros2_listen.mjs --domain N --topic NAME:TYPE:QOS[:COUNT] [--topic ...]
-//          [--duration S] [--count N] [--out FILE] [--address A] [--distro jazzy|humble] [-v]
+//          [--duration S] [--count N] [--out FILE] [--ready-file F] [--address A] [--distro jazzy|humble] [-v]
 //          [--library-acknack]  (reply to writers as the unfixed library does: rtps_fixes.mjs 3.)
 //   TYPE  pkg/msg/Type (ROS 2; subscribed as pkg::msg::dds_::Type_) or a DDS name of ours
 //   QOS   <reliable|best_effort>-<volatile|transient_local>[-<depth>]
@@ -56,6 +56,7 @@ function parseArgs(argv) {
     else if (a === "--duration") o.duration = Number(value());
     else if (a === "--count") o.count = Number(value());
     else if (a === "--out") o.out = value();
+    else if (a === "--ready-file") o.readyFile = value();
     else if (a === "--address") o.address = value();
     else if (a === "--distro") o.distro = value();
     else if (a === "-v" || a === "--verbose") o.verbose = true;
@@ -197,6 +198,8 @@ async function main() {
     subscribeWithKind(participant, { topicName: t.name, typeName: t.ddsTypeName, ...t.qos }, t.keyed);
   // SPDP announcements repeat on a timer; send the first now instead of waiting for it.
   await participant.sendAlive(true).catch(() => {});
+  // "ready" once subscribed and announced (a harness may start the publishers then).
+  if (o.readyFile) fs.writeFileSync(o.readyFile, "ready\n");
 
   const timer = setTimeout(() => finish("timeout"), o.duration * 1000);
   process.on("SIGTERM", () => finish("terminated"));
