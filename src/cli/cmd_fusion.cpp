@@ -135,6 +135,7 @@ int run_fusion(const FusionOptions& o) {
                  b.tf.write_failures + b.tf_static.write_failures + b.joint_states.write_failures +
                      b.robot_description.write_failures,
                  b.skipped_uncalibrated);
+      if (b.subject_errors) fmt::print("  ros2: {} subject(s) without ROS topics, last: {}\n", b.subject_errors, b.last_error);
     }
     if (ros2_input) fmt::print("{}", nodes::describe(ros2_input->counters()));
   }

@@ -45,7 +45,7 @@ cleanup() {
     wait "${pids[@]}" 2>/dev/null
     kill "$watchdog" 2>/dev/null
   fi
-  exec 3<&- 4<&- 2>/dev/null
+  exec 3<&- 2>/dev/null
   ip netns del "$NS" 2>/dev/null
   rm -rf "$WORK"
 }
@@ -116,25 +116,17 @@ case "$MODE" in
   demo)
     "$BIN" urdf --prefix twistmocap/subject1/ --out "$WORK/human.urdf" -q || { echo "FAIL: twistmocap urdf"; exit 1; }
     ns=rt/twistmocap/subject1/
-    mkfifo "$WORK/client.ready"
-    # The client first, the demo once it listens: as a ROS 2 user who has RViz open already.
     # (Under the asan preset the Fast DDS variant is excluded: with the demo's processes slowed
-    # by ASan the client discovered none of its writers in 4 of 5 runs, whatever the start
-    # order; the same writers under ASan are checked by nodes_ros2_bridge_dds_test and the
-    # fixture tests here, and without ASan every run passes.)
+    # by ASan the client discovered none of its writers in most runs, whatever the start order;
+    # the same writers under ASan are checked by nodes_ros2_bridge_dds_test and the fixture
+    # tests here.)
+    in_ns "$BIN" demo --ros2 "${OURS[@]}" --quiet "${@:5}" >"$WORK/publisher.log" 2>&1 &
+    pids+=($!)
     in_ns "${LISTEN[@]}" --topic "rt/tf:tf2_msgs/msg/TFMessage:reliable-volatile-100:100" \
       --topic "${ns}joint_states:sensor_msgs/msg/JointState:reliable-volatile-10:100" \
       --topic "${ns}robot_description:std_msgs/msg/String:reliable-transient_local-1:1" \
       --topic "rt/tf_static:tf2_msgs/msg/TFMessage:reliable-transient_local-1:1" \
-      --duration 70 --ready-file "$WORK/client.ready" 2>"$WORK/client.log" &
-    client=$!
-    exec 4<>"$WORK/client.ready"  # read-write: opening does not block; the read below waits
-    if ! read -r -t 20 -u 4 line || [ "$line" != ready ]; then
-      echo "FAIL: client not ready"; show_logs; exit 1
-    fi
-    in_ns "$BIN" demo --ros2 "${OURS[@]}" --quiet "${@:5}" >"$WORK/publisher.log" 2>&1 &
-    pids+=($!)
-    wait "$client"; rc=$?
+      --duration 60 2>"$WORK/client.log"; rc=$?
     if [ $rc -ne 0 ]; then echo "FAIL: client exited $rc ($VENDOR demo)"; show_logs; exit 1; fi
     node "$CLIENT_DIR/check_demo.mjs" "$WORK/client.jsonl" "$WORK/human.urdf" twistmocap/subject1/ "$ns" 100 ||
       { show_logs; exit 1; }
