@@ -15,16 +15,10 @@ command -v ip >/dev/null || { echo "SKIP: iproute2 missing"; exit 77; }
 tag="tm$$"
 NS_S="${tag}s"; NS_I="${tag}i"; NS_F="${tag}f"; NS_E="${tag}e"
 WORK=$(mktemp -d)
+source "$(dirname "$0")/stop_children.sh"
 pids=()
 cleanup() {
-  for p in "${pids[@]}"; do kill -TERM "$p" 2>/dev/null; done
-  # The processes (our children) get up to 5 s to leave on SIGTERM — waited for, not polled;
-  # a watchdog sends SIGKILL to whoever is left then.
-  if [ ${#pids[@]} -gt 0 ]; then
-    ( sleep 5; kill -KILL "${pids[@]}" 2>/dev/null ) >/dev/null 2>&1 & watchdog=$!
-    wait "${pids[@]}" 2>/dev/null
-    kill "$watchdog" 2>/dev/null
-  fi
+  stop_children "${pids[@]}"
   for ns in "$NS_I" "$NS_F" "$NS_E" "$NS_S"; do ip netns del "$ns" 2>/dev/null; done
   rm -rf "$WORK"
 }

@@ -35,16 +35,10 @@ esac
 
 NS="tmros2$$"
 WORK=$(mktemp -d)
+source "$(dirname "$0")/stop_children.sh"
 pids=()
 cleanup() {
-  for p in "${pids[@]}"; do kill -TERM "$p" 2>/dev/null; done
-  # Our children get up to 5 s to leave on SIGTERM — waited for, not polled; a watchdog sends
-  # SIGKILL to whoever is left then.
-  if [ ${#pids[@]} -gt 0 ]; then
-    ( sleep 5; kill -KILL "${pids[@]}" 2>/dev/null ) >/dev/null 2>&1 & watchdog=$!
-    wait "${pids[@]}" 2>/dev/null
-    kill "$watchdog" 2>/dev/null
-  fi
+  stop_children "${pids[@]}"
   exec 3<&- 2>/dev/null
   ip netns del "$NS" 2>/dev/null
   rm -rf "$WORK"
