@@ -62,6 +62,11 @@ ChildProcess::ChildProcess(const std::vector<std::string>& argv, const Options& 
       ::dup2(out_fd, STDOUT_FILENO);
       ::dup2(out_fd, STDERR_FILENO);
     }
+    // Only the standard streams reach the program: our other descriptors (a DDS participant's
+    // sockets, which the vendors open without close-on-exec) would otherwise stay open in it,
+    // holding this process's discovery ports for its whole life.
+    if (::close_range(3, ~0U, 0) != 0)
+      for (int fd = 3; fd < 4096; ++fd) ::close(fd);  // kernels before 5.9
     ::setpgid(0, 0);  // own process group: a terminal ^C reaches the parent, which stops us in order
     // The parent blocks SIGINT/SIGTERM/SIGCHLD for its signal thread (signals.hpp); a new program
     // starts with none blocked.

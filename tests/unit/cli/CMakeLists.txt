@@ -13,5 +13,6 @@ add_test(NAME cli_frame_bad_pose COMMAND twistmocap frame --pose nosuchpose)
 set_tests_properties(cli_frame_bad_pose PROPERTIES LABELS unit WILL_FAIL TRUE)
 # The CLI's shared helpers (enum options, signal and child-exit wake-ups), without the executable.
 twistmocap_unit_test(test_cli_options SOURCES test_cli_options.cpp ${PROJECT_SOURCE_DIR}/src/cli/signals.cpp
+                     ${PROJECT_SOURCE_DIR}/src/cli/child_process.cpp
                      LIBS twistmocap_nodes CLI11::CLI11)
 target_include_directories(test_cli_options PRIVATE ${PROJECT_SOURCE_DIR}/src/cli)

@@ -5,13 +5,21 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <fcntl.h>
+
+#include <algorithm>
 #include <chrono>
+#include <cstdio>
+#include <fstream>
+#include <sstream>
+#include <string>
 #include <optional>
 #include <thread>
 #include <vector>
 
 #include <gtest/gtest.h>
 
+#include "child_process.hpp"
 #include "cli_enums.hpp"
 #include "signals.hpp"
 
@@ -133,6 +141,33 @@ TEST(Wakeup, UpdateFromAnotherThreadWakesAndATimeoutReturnsFalse) {
   const auto t0 = std::chrono::steady_clock::now();
   EXPECT_FALSE(wake.wait_for(30ms, [] { return false; }));
   EXPECT_GE(std::chrono::steady_clock::now() - t0, 30ms);
+}
+
+// A descriptor of ours without close-on-exec (as the DDS vendors open their sockets) must not
+// reach a child: the demo's children held its recorder participant's discovery ports.
+TEST(ChildProcess, OnlyTheStandardStreamsAreInherited) {
+  const int opened = ::open("/dev/null", O_RDONLY);  // deliberately without O_CLOEXEC
+  ASSERT_GE(opened, 0);
+  constexpr int kOurs = 77;
+  ASSERT_EQ(::dup2(opened, kOurs), kOurs);
+  ::close(opened);
+  char path[] = "/tmp/twistmocap_child_fds_XXXXXX";
+  const int tmp = ::mkstemp(path);
+  ASSERT_GE(tmp, 0);
+  ::close(tmp);
+  ChildProcess child({"/bin/sh", "-c", "ls /proc/self/fd"}, {ChildProcess::Output::File, path, {}});
+  EXPECT_EQ(child.wait_for(10s), 0);
+  std::ifstream in(path);
+  std::stringstream listing;
+  listing << in.rdbuf();
+  std::vector<int> fds;
+  for (int fd; listing >> fd;) fds.push_back(fd);
+  ::close(kOurs);
+  std::remove(path);
+  ASSERT_FALSE(fds.empty()) << "no listing";
+  EXPECT_EQ(std::count(fds.begin(), fds.end(), kOurs), 0) << "descriptor " << kOurs << " reached the child";
+  // 0, 1, 2 and the directory ls reads: nothing else.
+  EXPECT_LE(fds.size(), 4u);
 }
 
 }  // namespace
