@@ -6,6 +6,7 @@
 
 #include "twistmocap/bus/eigen.hpp"
 #include "twistmocap/nodes/imu_sources.hpp"
+#include "twistmocap/nodes/ros2_messages.hpp"
 
 namespace twistmocap::nodes {
 
@@ -33,7 +34,7 @@ Eigen::Quaterniond to_enu(const Eigen::Quaterniond& earth_R_sensor, io::Ros2Eart
 
 std::optional<std::int64_t> checked_stamp_ns(const bus::ros2::Time& t) {
   if (t.nanosec >= 1'000'000'000u || t.sec < 0) return std::nullopt;
-  return static_cast<std::int64_t>(t.sec) * 1'000'000'000 + static_cast<std::int64_t>(t.nanosec);
+  return stamp_ns(t);
 }
 
 namespace {
