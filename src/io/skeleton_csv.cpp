@@ -3,6 +3,7 @@
 #include "twistmocap/io/skeleton_csv.hpp"
 
 #include <limits>
+#include <optional>
 
 #include "twistmocap/core/angles/inter_segment_angles.hpp"
 #include "twistmocap/core/angles/joint_angles.hpp"
@@ -183,5 +184,166 @@ AngleTable parse_skeleton_angles(std::string text, const std::string& source) {
 }
 
 AngleTable read_skeleton_angles(const std::string& path) { return parse_skeleton_angles(read_text_file(path), path); }
+
+namespace {
+
+Validity validity_field(const CsvReader& r, std::size_t c) {
+  const std::int64_t v = r.integer(c);
+  if (v < 0 || v > 2)
+    throw InputError(r.where(), "column '" + r.columns()[c] + "': validity " + std::to_string(v) + " is not 0, 1 or 2");
+  return static_cast<Validity>(v);
+}
+
+template <class T>
+void assign(T& t, double T::*m0, double T::*m1, double T::*m2, const std::array<double, 3>& d, bool lock) {
+  t.*m0 = d[0];
+  t.*m1 = d[1];
+  t.*m2 = d[2];
+  t.gimbal_lock = lock;
+}
+
+// The angles of one joint back into their struct (the inverse of isb_joint()).
+void set_isb(IsbAngles& a, JointId j, const std::array<double, 3>& d, bool lock) {
+  const auto zxy = [&](auto& t, auto m0, auto m1, auto m2) { assign(t, m0, m1, m2, d, lock); };
+  switch (j) {
+    case JointId::Waist: zxy(a.waist, &SpineAngles::flexion_deg, &SpineAngles::lateral_bending_deg, &SpineAngles::axial_rotation_deg); break;
+    case JointId::Neck: zxy(a.neck, &SpineAngles::flexion_deg, &SpineAngles::lateral_bending_deg, &SpineAngles::axial_rotation_deg); break;
+    case JointId::LeftShoulder:
+    case JointId::RightShoulder:
+      zxy(j == JointId::LeftShoulder ? a.left_shoulder : a.right_shoulder, &ShoulderAngles::plane_of_elevation_deg,
+          &ShoulderAngles::elevation_deg, &ShoulderAngles::internal_rotation_deg);
+      break;
+    case JointId::LeftElbow:
+    case JointId::RightElbow:
+      zxy(j == JointId::LeftElbow ? a.left_elbow : a.right_elbow, &ElbowAngles::flexion_deg, &ElbowAngles::varus_deg,
+          &ElbowAngles::pronation_deg);
+      break;
+    case JointId::LeftWrist:
+    case JointId::RightWrist:
+      zxy(j == JointId::LeftWrist ? a.left_wrist : a.right_wrist, &WristAngles::flexion_deg,
+          &WristAngles::ulnar_deviation_deg, &WristAngles::pronation_deg);
+      break;
+    case JointId::LeftHip:
+    case JointId::RightHip:
+      zxy(j == JointId::LeftHip ? a.left_hip : a.right_hip, &HipAngles::flexion_deg, &HipAngles::adduction_deg,
+          &HipAngles::internal_rotation_deg);
+      break;
+    case JointId::LeftKnee:
+    case JointId::RightKnee:
+      zxy(j == JointId::LeftKnee ? a.left_knee : a.right_knee, &KneeAngles::flexion_deg, &KneeAngles::varus_deg,
+          &KneeAngles::internal_rotation_deg);
+      break;
+    case JointId::LeftAnkle:
+    case JointId::RightAnkle:
+      zxy(j == JointId::LeftAnkle ? a.left_ankle : a.right_ankle, &AnkleAngles::dorsiflexion_deg,
+          &AnkleAngles::inversion_deg, &AnkleAngles::internal_rotation_deg);
+      break;
+  }
+}
+
+}  // namespace
+
+std::vector<SkeletonCsvRow> parse_skeleton_rows(std::string text, const std::string& source) {
+  CsvReader r(std::move(text), source);
+  const std::size_t ct = r.require("t_ns");
+  const auto ccal = r.column("calibration_phase");
+  struct SegmentColumns {
+    std::array<std::size_t, 7> pose;  // qw qx qy qz x y z
+    std::size_t validity;
+    std::optional<std::size_t> stale;
+  };
+  std::array<SegmentColumns, kSegmentCount> cs{};
+  for (std::size_t s = 0; s < kSegmentCount; ++s) {
+    const std::string n(kSegmentNames[s]);
+    std::size_t k = 0;
+    for (const char* c : {"_qw", "_qx", "_qy", "_qz", "_x_m", "_y_m", "_z_m"}) cs[s].pose[k++] = r.require(n + c);
+    cs[s].validity = r.require(n + "_validity");
+    cs[s].stale = r.column(n + "_stale");
+  }
+  std::array<std::array<std::size_t, 3>, kJointCount> cp{};
+  for (std::size_t j = 0; j < kJointCount; ++j) {
+    const std::string n(kJointNames[j]);
+    cp[j] = {r.require(n + "_x_m"), r.require(n + "_y_m"), r.require(n + "_z_m")};
+  }
+  const auto& cols = skeleton_angle_columns();
+  std::vector<std::size_t> cv(cols.size());
+  for (std::size_t k = 0; k < cols.size(); ++k) cv[k] = r.require(cols[k].name);
+  std::array<std::size_t, kJointCount> clock{}, cvalid{};
+  std::array<std::optional<std::size_t>, kJointCount> ctwist{};
+  for (std::size_t j = 0; j < kJointCount; ++j) {
+    const std::string n(kJointNames[j]);
+    clock[j] = r.require(n + "_gimbal_lock");
+    cvalid[j] = r.require(n + "_angle_validity");
+    ctwist[j] = r.column(n + "_twist_deg");
+  }
+  std::vector<SkeletonCsvRow> rows;
+  while (r.next()) {
+    SkeletonCsvRow row;
+    row.t_ns = r.integer(ct);
+    if (!rows.empty() && row.t_ns <= rows.back().t_ns)
+      throw InputError(r.where(), "t_ns " + std::to_string(row.t_ns) + " is not after the previous frame's");
+    row.calibration_phase = ccal && r.integer(*ccal) != 0;
+    for (std::size_t s = 0; s < kSegmentCount; ++s) {
+      auto& seg = row.segments[s];
+      const auto& c = cs[s].pose;
+      seg.world_R_segment = Eigen::Quaterniond(r.number(c[0]), r.number(c[1]), r.number(c[2]), r.number(c[3]));
+      seg.world_p_segment = {r.number(c[4]), r.number(c[5]), r.number(c[6])};
+      seg.validity = validity_field(r, cs[s].validity);
+      seg.stale = cs[s].stale && r.integer(*cs[s].stale) != 0;
+    }
+    for (std::size_t j = 0; j < kJointCount; ++j) {
+      row.joint_position[j] = {r.number(cp[j][0]), r.number(cp[j][1]), r.number(cp[j][2])};
+      auto& jt = row.joints[j];
+      for (std::size_t c = 0; c < 3; ++c) jt.isb_deg[c] = r.number(cv[3 * j + c]);
+      jt.gimbal_lock = r.integer(clock[j]) != 0;
+      jt.angle_validity = validity_field(r, cvalid[j]);
+      if (ctwist[j]) jt.twist_deg = r.number(*ctwist[j]);
+    }
+    for (std::size_t k = 0; k < kInterSegmentJoints.size(); ++k)
+      row.inter_segment_deg[k] = r.number(cv[3 * kJointCount + k]);
+    rows.push_back(row);
+  }
+  if (rows.empty()) throw InputError(source, "no frames in the file");
+  return rows;
+}
+
+std::vector<SkeletonCsvRow> read_skeleton_rows(const std::string& path) {
+  return parse_skeleton_rows(read_text_file(path), path);
+}
+
+SkeletonFrame skeleton_frame_from_row(const SkeletonCsvRow& row) {
+  SkeletonFrame f;
+  f.stamp_ns = row.t_ns;
+  for (std::size_t s = 0; s < kSegmentCount; ++s) {
+    const auto& seg = row.segments[s];
+    // The file's quaternions are unit to its precision; normalise so products stay rotations.
+    f.segments[s].world_T_segment = SE3(seg.world_R_segment.normalized().toRotationMatrix(), seg.world_p_segment);
+    f.segments[s].validity = seg.validity;
+    f.segments[s].reason = seg.validity == Validity::Measured ? Reason::Ok : Reason::NoReading;
+    f.segment_tip_validity[s] = Validity::Invalid;
+    f.segment_tip[s].setZero();
+  }
+  f.segments[0].position_validity = f.segments[0].validity;
+  for (std::size_t j = 0; j < kJointCount; ++j) {
+    const auto jid = static_cast<JointId>(j);
+    const auto& parent_state = f.segments[index(parent(jid))];
+    auto& child_state = f.segments[index(child(jid))];
+    const Eigen::Quaterniond world_R_parent(parent_state.world_T_segment.rotation());
+    const Eigen::Quaterniond world_R_child(child_state.world_T_segment.rotation());
+    f.parent_R_child[j] = (world_R_parent.conjugate() * world_R_child).normalized();
+    f.joint_position[j] = row.joint_position[j];
+    // Kinematic order: every parent's position validity is set before its children's.
+    // The child's origin hangs off the parent's pose.
+    f.joint_position_validity[j] = worst(parent_state.position_validity, parent_state.validity);
+    child_state.position_validity = f.joint_position_validity[j];
+    const auto& jt = row.joints[j];
+    set_isb(f.isb, jid, jt.isb_deg, jt.gimbal_lock);
+    f.angle_validity[j] = jt.angle_validity;
+  }
+  for (std::size_t k = 0; k < kInterSegmentJoints.size(); ++k)
+    // Points into f.inter_segment, which is ours to write.
+    *const_cast<double*>(inter_segment_angle(f.inter_segment, kInterSegmentJoints[k])) = row.inter_segment_deg[k];
+  return f;
+}
 
 }  // namespace twistmocap::io

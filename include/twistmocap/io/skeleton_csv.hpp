@@ -114,4 +114,17 @@ struct AngleTable {
 AngleTable parse_skeleton_angles(std::string text, const std::string& source);
 AngleTable read_skeleton_angles(const std::string& path);
 
+/// Every row of a skeleton CSV in full (the offline file or `echo --record`'s; the stream and twist
+/// columns, when present, are read too; unknown columns are ignored). Throws InputError
+/// ("<file>:<line>", ...) for missing columns, bad numbers, validity codes other than 0–2 and
+/// stamps that do not increase.
+std::vector<SkeletonCsvRow> parse_skeleton_rows(std::string text, const std::string& source);
+std::vector<SkeletonCsvRow> read_skeleton_rows(const std::string& path);
+
+/// The skeleton frame of a row, for the exporters: segment poses, validities, joint positions and
+/// both kinds of angle as in the file; parent_R_child = world_R_parentᵀ · world_R_child; position
+/// validities the worst along the chain from the root. Segment tips are not in the file: they stay
+/// zero and Invalid.
+SkeletonFrame skeleton_frame_from_row(const SkeletonCsvRow& row);
+
 }  // namespace twistmocap::io

@@ -1,1 +1,2 @@
 target_sources(twistmocap_core PRIVATE accuracy.cpp)
+target_sources(twistmocap_core PRIVATE range_of_motion.cpp)
