@@ -17,3 +17,5 @@ if(orocos_kdl_FOUND AND tinyxml2_FOUND)
     target_compile_definitions(test_urdf PRIVATE TWISTMOCAP_HAVE_URDFDOM)
   endif()
 endif()
+# Exports (OpenSim .mot, OpenSense .sto, BVH, range of motion), each read by a parser of the test's own.
+twistmocap_unit_test(test_opensim_export SOURCES test_opensim_export.cpp LIBS twistmocap_io)
