@@ -19,3 +19,4 @@ if(orocos_kdl_FOUND AND tinyxml2_FOUND)
 endif()
 # Exports (OpenSim .mot, OpenSense .sto, BVH, range of motion), each read by a parser of the test's own.
 twistmocap_unit_test(test_opensim_export SOURCES test_opensim_export.cpp LIBS twistmocap_io)
+twistmocap_unit_test(test_bvh_writer SOURCES test_bvh_writer.cpp LIBS twistmocap_io)
