@@ -25,6 +25,7 @@ int main(int argc, char** argv) {
   twistmocap::cli::register_command(app, exit_code);
   twistmocap::cli::register_urdf(app, exit_code);
   twistmocap::cli::register_ros2_bridge(app, exit_code);
+  twistmocap::cli::register_export(app, exit_code);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

@@ -19,3 +19,7 @@ add_test(NAME cli.fusion_ros2
 set_tests_properties(cli.fusion_ros2 PROPERTIES LABELS "dds;cli" TIMEOUT 60
   ENVIRONMENT "CYCLONEDDS_URI=;TWISTMOCAP_DDS=;ROS_DOMAIN_ID="
   ENVIRONMENT_MODIFICATION "FASTRTPS_DEFAULT_PROFILES_FILE=unset:")
+add_test(NAME cli.export
+         COMMAND ${CMAKE_COMMAND} -DEXE=$<TARGET_FILE:twistmocap> -DWORK=${CMAKE_CURRENT_BINARY_DIR}/work/export
+                 -P ${CMAKE_CURRENT_SOURCE_DIR}/export_cli.cmake)
+set_tests_properties(cli.export PROPERTIES LABELS "unit;cli" TIMEOUT 120)

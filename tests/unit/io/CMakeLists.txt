@@ -20,3 +20,7 @@ endif()
 # Exports (OpenSim .mot, OpenSense .sto, BVH, range of motion), each read by a parser of the test's own.
 twistmocap_unit_test(test_opensim_export SOURCES test_opensim_export.cpp LIBS twistmocap_io)
 twistmocap_unit_test(test_bvh_writer SOURCES test_bvh_writer.cpp LIBS twistmocap_io)
+twistmocap_unit_test(test_skeleton_csv_rows SOURCES test_skeleton_csv_rows.cpp LIBS twistmocap_io)
+find_package(nlohmann_json 3 REQUIRED)
+twistmocap_unit_test(test_range_of_motion_table SOURCES test_range_of_motion_table.cpp
+                     LIBS twistmocap_io nlohmann_json::nlohmann_json)
