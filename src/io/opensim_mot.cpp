@@ -16,7 +16,7 @@ void append_time(std::string& out, std::int64_t stamp_ns) { append_number(out, s
 
 // OpenSim reads "NaN" (std::stod); our own "nan" would do as well, this is its spelling.
 void append_value(std::string& out, double v, bool valid) {
-  if (valid) append_number(out, v);
+  if (valid) append_number(out, v + 0.0);  // + 0.0: "0", not "-0"
   else out += "NaN";
 }
 

@@ -20,7 +20,7 @@ std::string_view side_name(JointId j) {
 }
 
 void json_number(std::string& out, double v) {
-  if (std::isfinite(v)) append_number(out, v);
+  if (std::isfinite(v)) append_number(out, v + 0.0);  // "0", not "-0"
   else out += "null";
 }
 
@@ -36,7 +36,7 @@ std::string format_range_of_motion_csv(const RangeOfMotion& rom) {
     out.append(name(a.joint)).append(",").append(side_name(a.joint)).append(",").append(a.angle).append(",");
     out.append(to_string(a.plane)).append(",");
     append_integer(out, static_cast<std::int64_t>(a.frames));
-    for (double v : {a.min_deg, a.max_deg, a.range_deg, a.asymmetry_pct}) (out += ',', append_number(out, v));
+    for (double v : {a.min_deg, a.max_deg, a.range_deg, a.asymmetry_pct}) (out += ',', append_number(out, v + 0.0));
     out += '\n';
   }
   return out;
