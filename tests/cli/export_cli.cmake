@@ -103,6 +103,28 @@ if(NOT h STREQUAL "joint,side,angle,plane,frames,min_deg,max_deg,range_deg,asymm
   message(FATAL_ERROR "rom.csv header: ${h}")
 endif()
 
+# The same trial through `process` (truth quaternions: the estimate is the truth after calibration):
+# the exports of the estimate have the truth's columns, and the same knee ranges.
+run(0 o process ${WORK}/rec --out ${WORK}/est.csv)
+run(0 o export ${WORK}/est.csv --mot ${WORK}/est.mot --rom-json ${WORK}/est_rom.json -q)
+file(STRINGS ${WORK}/est.mot est_mot)
+list(GET est_mot ${labels_at} est_labels)
+string(REPLACE "\t" ";" est_labels "${est_labels}")
+if(NOT est_labels STREQUAL labels)
+  message(FATAL_ERROR "est.mot columns differ from the truth's: ${est_labels}")
+endif()
+file(READ ${WORK}/est_rom.json est_rom)
+foreach(i 27 36)  # left_knee, right_knee flexion (joint index 9 and 12, × 3)
+  string(JSON t GET "${rom}" angles ${i} range_deg)
+  string(JSON e GET "${est_rom}" angles ${i} range_deg)
+  string(JSON joint GET "${est_rom}" angles ${i} joint)
+  string(REGEX MATCH "^[0-9]+\\.[0-9]" t1 "${t}")
+  string(REGEX MATCH "^[0-9]+\\.[0-9]" e1 "${e}")
+  if(NOT joint MATCHES "_knee$" OR NOT t1 STREQUAL e1)
+    message(FATAL_ERROR "${joint} flexion range: estimate ${e}, truth ${t}")
+  endif()
+endforeach()
+
 # Bad usage and bad input: exit 2, one line naming the problem, no file written.
 run(2 o export ${csv})
 expect_in("${o}" "nothing to write")

@@ -19,6 +19,7 @@ if(orocos_kdl_FOUND AND tinyxml2_FOUND)
 endif()
 # Exports (OpenSim .mot, OpenSense .sto, BVH, range of motion), each read by a parser of the test's own.
 twistmocap_unit_test(test_opensim_export SOURCES test_opensim_export.cpp LIBS twistmocap_io)
+target_compile_definitions(test_opensim_export PRIVATE TWISTMOCAP_SHARED_DATA="${PROJECT_SOURCE_DIR}/../shared/data")
 twistmocap_unit_test(test_bvh_writer SOURCES test_bvh_writer.cpp LIBS twistmocap_io)
 twistmocap_unit_test(test_skeleton_csv_rows SOURCES test_skeleton_csv_rows.cpp LIBS twistmocap_io)
 find_package(nlohmann_json 3 REQUIRED)

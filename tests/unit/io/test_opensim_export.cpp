@@ -8,6 +8,8 @@
 
 #include <cmath>
 #include <cstdlib>
+#include <fstream>
+#include <iterator>
 #include <map>
 #include <set>
 #include <sstream>
@@ -218,6 +220,39 @@ TEST(OpenSenseSto, OrientationsAreTheModelBodiesInOpenSimGround) {
       EXPECT_LT((quat.toRotationMatrix() - truth).norm(), 1e-10) << body << " frame " << k;
     }
   }
+}
+
+// The parser above on a real OpenSense orientation file (the shared Xsens sample, when present:
+// ../shared/data beside the project, or $TWISTMOCAP_SHARED_DATA): it reads it, and our file has the
+// same header keys, label form and cell form.
+TEST(OpenSenseSto, TheTestsParserReadsOpenSensesOwnSampleLikeOurs) {
+  const char* env = std::getenv("TWISTMOCAP_SHARED_DATA");
+  const std::string path = std::string(env ? env : TWISTMOCAP_SHARED_DATA) +
+                           "/imu/opensense/MT_012005D6_009-quaternions_calibration_trial_Facing_negX.sto";
+  std::ifstream in(path);
+  if (!in) GTEST_SKIP() << "no OpenSense sample at " << path;
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const StorageFile sample = parse_storage(text);
+  const BodyModel model = make_body_model(1.75);
+  const StorageFile ours = parse_storage(format_opensense_sto(test::known_frames(model, 10)));
+  std::set<std::string> sample_keys, our_keys;
+  for (const auto& [k, v] : sample.header) sample_keys.insert(k);
+  for (const auto& [k, v] : ours.header) our_keys.insert(k);
+  EXPECT_EQ(our_keys, sample_keys);
+  EXPECT_EQ(ours.header.at("DataType"), sample.header.at("DataType"));
+  EXPECT_EQ(ours.header.at("version"), sample.header.at("version"));
+  EXPECT_EQ(ours.header.at("OpenSimVersion"), sample.header.at("OpenSimVersion"));
+  ASSERT_FALSE(sample.cells.empty());
+  EXPECT_EQ(sample.labels.front(), "time");
+  for (std::size_t c = 1; c < sample.labels.size(); ++c) {
+    EXPECT_EQ(sample.labels[c].substr(sample.labels[c].size() - 4), "_imu");
+    const std::vector<std::string> q = split(sample.cells[0][c], ',');
+    ASSERT_EQ(q.size(), 4u);
+    EXPECT_NEAR(Eigen::Vector4d(number(q[0]), number(q[1]), number(q[2]), number(q[3])).norm(), 1.0, 1e-6);
+  }
+  // The sample's bodies are among ours (the lower body and the torso of Rajagopal).
+  const std::set<std::string> our_labels(ours.labels.begin(), ours.labels.end());
+  for (const auto& l : sample.labels) EXPECT_TRUE(our_labels.count(l)) << l;
 }
 
 TEST(OpenSenseSto, NPoseIsIdentityAndYIsUp) {
