@@ -153,6 +153,14 @@ TEST(OpenSimMot, SignsOfSinglePoses) {
       {JointId::RightShoulder, -y, 40, "arm_flex_r", 40},     // arm forwards
       {JointId::RightShoulder, -x, 50, "arm_add_r", -50},     // right arm out sideways: abduction, negative
       {JointId::LeftShoulder, x, 50, "arm_add_l", -50},
+      {JointId::RightShoulder, -x, 90, "arm_add_r", -90},     // T-pose: the Z-X-Y singularity,
+      {JointId::RightShoulder, -x, 90, "arm_flex_r", 0},      // split by the lock convention
+      {JointId::RightShoulder, -x, 90, "arm_rot_r", 0},
+      {JointId::LeftElbow, z, 30, "pro_sup_l", -30},          // +z turns the left palm outwards: supination
+      {JointId::RightElbow, z, 30, "pro_sup_r", 30},          // and the right palm inwards: pronation
+      {JointId::RightWrist, -y, 20, "wrist_flex_r", 20},      // palm (forwards) side: palmar flexion
+      {JointId::RightWrist, x, 10, "wrist_dev_r", 10},        // towards the midline (ulna): ulnar
+      {JointId::RightAnkle, x, 8, "subtalar_angle_r", 8},     // sole turns medially: inversion
       {JointId::RightElbow, -y, 80, "elbow_flex_r", 80},
       {JointId::RightAnkle, -y, 10, "ankle_angle_r", 10},     // toes up
   };
