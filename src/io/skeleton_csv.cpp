@@ -3,6 +3,7 @@
 #include "twistmocap/io/skeleton_csv.hpp"
 
 #include <limits>
+#include <map>
 #include <optional>
 
 #include "twistmocap/core/angles/inter_segment_angles.hpp"
@@ -276,12 +277,21 @@ std::vector<SkeletonCsvRow> parse_skeleton_rows(std::string text, const std::str
     cvalid[j] = r.require(n + "_angle_validity");
     ctwist[j] = r.column(n + "_twist_deg");
   }
+  // A live recording may hold several subjects: stamps increase per subject.
+  const auto csubject = r.column("subject_id"), csource = r.column("source_id"), cseq = r.column("frame_sequence");
+  std::map<std::uint32_t, std::int64_t> last_stamp;
   std::vector<SkeletonCsvRow> rows;
   while (r.next()) {
     SkeletonCsvRow row;
     row.t_ns = r.integer(ct);
-    if (!rows.empty() && row.t_ns <= rows.back().t_ns)
-      throw InputError(r.where(), "t_ns " + std::to_string(row.t_ns) + " is not after the previous frame's");
+    if (csubject) row.stream.subject_id = static_cast<std::uint32_t>(r.integer(*csubject));
+    if (csource) row.stream.source_id = static_cast<std::uint32_t>(r.integer(*csource));
+    if (cseq) row.stream.frame_sequence = static_cast<std::uint64_t>(r.integer(*cseq));
+    const auto [last, first] = last_stamp.try_emplace(row.stream.subject_id, row.t_ns);
+    if (!first && row.t_ns <= last->second)
+      throw InputError(r.where(), "t_ns " + std::to_string(row.t_ns) + " is not after the previous frame's" +
+                                      (csubject ? " of subject " + std::to_string(row.stream.subject_id) : ""));
+    last->second = row.t_ns;
     row.calibration_phase = ccal && r.integer(*ccal) != 0;
     for (std::size_t s = 0; s < kSegmentCount; ++s) {
       auto& seg = row.segments[s];

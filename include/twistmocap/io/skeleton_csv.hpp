@@ -114,10 +114,11 @@ struct AngleTable {
 AngleTable parse_skeleton_angles(std::string text, const std::string& source);
 AngleTable read_skeleton_angles(const std::string& path);
 
-/// Every row of a skeleton CSV in full (the offline file or `echo --record`'s; the stream and twist
-/// columns, when present, are read too; unknown columns are ignored). Throws InputError
-/// ("<file>:<line>", ...) for missing columns, bad numbers, validity codes other than 0–2 and
-/// stamps that do not increase.
+/// Every row of a skeleton CSV in full (the offline file or `echo --record`'s: of the stream group,
+/// subject_id, source_id, frame_sequence and the segments' stale flags are read, fusion_state is
+/// not; unknown columns are ignored). Throws InputError ("<file>:<line>", ...) for missing columns,
+/// bad numbers, validity codes other than 0–2 and stamps that do not increase (per subject_id,
+/// when the file has that column: a recording may hold several subjects).
 std::vector<SkeletonCsvRow> parse_skeleton_rows(std::string text, const std::string& source);
 std::vector<SkeletonCsvRow> read_skeleton_rows(const std::string& path);
 

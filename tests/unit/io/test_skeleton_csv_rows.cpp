@@ -64,6 +64,30 @@ TEST(SkeletonCsvRows, ReadsALiveRecordingWithItsExtraColumns) {
               1e-9);
 }
 
+TEST(SkeletonCsvRows, StampsIncreasePerSubjectInARecordingOfSeveral) {
+  const BodyModel model = make_body_model(1.7);
+  const auto frames = test::known_frames(model, 2);
+  const SkeletonCsvColumns cols{.stream = true};
+  std::string text = skeleton_csv_header(cols) + "\n";
+  for (const auto& f : frames)
+    for (std::uint32_t subject : {4u, 9u}) {  // both subjects at the same stamps
+      SkeletonCsvRow r = skeleton_csv_row(f, false);
+      r.stream.subject_id = subject;
+      r.stream.frame_sequence = 100 + subject;
+      append_skeleton_csv_row(text, r, cols);
+    }
+  const auto rows = parse_skeleton_rows(text, "two.csv");
+  ASSERT_EQ(rows.size(), 4u);
+  EXPECT_EQ(rows[1].stream.subject_id, 9u);
+  EXPECT_EQ(rows[2].stream.subject_id, 4u);
+  EXPECT_EQ(rows[3].stream.frame_sequence, 109u);
+  // The same subject twice at one stamp is an error.
+  std::string twice = skeleton_csv_header(cols) + "\n";
+  for (int i = 0; i < 2; ++i) append_skeleton_csv_row(twice, skeleton_csv_row(frames[0], false), cols);
+  EXPECT_INPUT_ERROR(test::input_error_of([&] { parse_skeleton_rows(twice, "two.csv"); }), "two.csv:3",
+                     "is not after the previous frame's of subject 0");
+}
+
 TEST(SkeletonCsvRows, BadInputNamesFileAndLine) {
   const BodyModel model = make_body_model(1.7);
   const auto frames = test::known_frames(model, 3);
