@@ -7,6 +7,7 @@ target_sources(twistmocap_io PRIVATE body_model_yaml.cpp sensor_map_yaml.cpp ros
 target_sources(twistmocap_io PRIVATE csv.cpp sensor_streams_csv.cpp skeleton_csv.cpp recording_meta.cpp)
 target_sources(twistmocap_io PRIVATE bvh.cpp)
 target_sources(twistmocap_io PRIVATE urdf.cpp)
+target_sources(twistmocap_io PRIVATE vendor_imu.cpp vendor_map_yaml.cpp)
 
 # twistmocap_hdf5: BROAD trials in HDF5 (C API). Its own target so that only its users link HDF5.
 find_package(HDF5 REQUIRED COMPONENTS C)

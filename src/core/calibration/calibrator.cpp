@@ -1,11 +1,43 @@
 // Live calibration: find the still window(s) in a stream of samples, then calibrate.
 
+#include <limits>
+#include <string>
 #include <utility>
 
 #include "calibration_detail.hpp"
 #include "twistmocap/core/calibration/calibrator.hpp"
 
 namespace twistmocap {
+
+CalibrationReport calibrate_with_facing_axis(const SensorMap& map, const StaticWindow& window,
+                                             const FacingFromAxis& axis, const CalibratorParams& params,
+                                             const EarthAlignment& common_R_earth) {
+  std::string why;
+  std::optional<double> facing;
+  const std::string label = "heading sensor (" + std::string(name(axis.segment)) + ")";
+  if (const auto id = map.sensor_on(axis.segment); !id) {
+    why = label + ": no sensor mapped to the segment";
+  } else if (const auto f = window.earth_R_sensor.find(*id); f == window.earth_R_sensor.end()) {
+    why = label + ": sensor " + std::to_string(*id) + " has no samples in the window";
+  } else {
+    const QuaternionMean m = average_quaternions(f->second, params.unit_norm_tolerance);
+    Eigen::Quaterniond common_R_sensor = m.mean;
+    if (const auto a = common_R_earth.find(*id); a != common_R_earth.end())
+      common_R_sensor = a->second.normalized() * common_R_sensor;
+    if (m.used > 0) facing = facing_from_sensor_axis(common_R_sensor, axis.axis_in_sensor);
+    if (!facing)
+      why = label + ": " + (m.used == 0 ? "no valid sample in the window"
+                                        : "the heading axis is within ~6 deg of vertical (or zero)");
+  }
+  if (facing) return calibrate_with_facing(map, window, *facing, params, common_R_earth);
+  CalibrationReport rep =
+      calibrate_with_facing(map, window, std::numeric_limits<double>::quiet_NaN(), params, common_R_earth);
+  // calibrate_with_facing says "the given facing is not a finite number": say why instead.
+  for (auto& p : rep.problems)
+    if (p.find("given facing") != std::string::npos) p = why;
+  rep.ok = false;
+  return rep;
+}
 
 Calibrator::Calibrator(SensorMap map, CalibrationProcedure procedure, CalibratorParams params)
     : map_(std::move(map)), procedure_(std::move(procedure)), params_(params) {}
@@ -67,7 +99,11 @@ void Calibrator::add(SensorId sensor, std::int64_t t_ns, const Eigen::Quaternion
     return;
   }
   if (!procedure_.second) {
-    state_.result = calibrate_with_facing(map_, *w, procedure_.facing_in_earth_rad, params_, procedure_.common_R_earth);
+    state_.result = procedure_.facing_from_axis
+                        ? calibrate_with_facing_axis(map_, *w, *procedure_.facing_from_axis, params_,
+                                                     procedure_.common_R_earth)
+                        : calibrate_with_facing(map_, *w, procedure_.facing_in_earth_rad, params_,
+                                                procedure_.common_R_earth);
     state_.phase = CalibratorState::Phase::Done;
     return;
   }

@@ -217,12 +217,49 @@ std::optional<Calibration> rezero_heading(const Calibration& calibration, Segmen
 // ---------------------------------------------------------------------------------------
 // Live calibration
 
-/// What to do: two poses (second set) or one pose with a given facing.
+/// The subject's facing read from one sensor's axis in the still pose (OpenSense's base IMU and
+/// base heading axis): that axis of the sensor on `segment`, projected on the horizontal, points
+/// where the subject faces. Error left: the horizontal angle between that axis and the subject's
+/// true forward direction (how the sensor was strapped on).
+struct FacingFromAxis {
+  SegmentId segment = SegmentId::Pelvis;
+  Eigen::Vector3d axis_in_sensor = Eigen::Vector3d::UnitX();  ///< any length > 0
+};
+
+/// Single-pose calibration with the facing from a sensor axis: the mean earth_R_sensor of the
+/// sensor on axis.segment in the window (in the common frame, common_R_earth applied) gives the
+/// facing (facing_from_sensor_axis), then calibrate_with_facing. When that sensor is unmapped,
+/// absent, or its axis near vertical, the report has facing_resolved false, every segment
+/// NoHeading, and a problem line saying why.
+CalibrationReport calibrate_with_facing_axis(const SensorMap& map, const StaticWindow& window,
+                                             const FacingFromAxis& axis, const CalibratorParams& params = {},
+                                             const EarthAlignment& common_R_earth = {});
+
+/// What to do: two poses (second set) or one pose with a given facing (facing_from_axis, else
+/// facing_in_earth_rad).
 struct CalibrationProcedure {
   CalibrationPose first = CalibrationPose::NPose;
   std::optional<CalibrationPose> second = CalibrationPose::TPose;
-  double facing_in_earth_rad = 0.0;  ///< used only when second is empty
+  double facing_in_earth_rad = 0.0;  ///< used only when second and facing_from_axis are empty
+  std::optional<FacingFromAxis> facing_from_axis;  ///< used only when second is empty
   EarthAlignment common_R_earth;
+
+  /// One still pose, facing from a sensor axis (OpenSense-style).
+  static CalibrationProcedure one_pose(CalibrationPose pose, FacingFromAxis axis) {
+    CalibrationProcedure p;
+    p.first = pose;
+    p.second.reset();
+    p.facing_from_axis = axis;
+    return p;
+  }
+  /// One still pose, facing given in the common earth frame.
+  static CalibrationProcedure one_pose(CalibrationPose pose, double facing_in_earth_rad) {
+    CalibrationProcedure p;
+    p.first = pose;
+    p.second.reset();
+    p.facing_in_earth_rad = facing_in_earth_rad;
+    return p;
+  }
 };
 
 struct TimedQuaternion {
