@@ -134,6 +134,12 @@ struct Row {
   }
 };
 
+/// Seconds → ns; InputError beyond ±100 years (a garbled stamp, not a time).
+std::int64_t to_ns(double s, const std::string& source, int line) {
+  if (!(std::abs(s) < 3.2e9)) throw InputError(at(source, line), "time " + std::to_string(s) + " s is out of range");
+  return std::llround(s * 1e9);
+}
+
 Eigen::Quaterniond checked_quaternion(double w, double x, double y, double z, const std::string& source, int line) {
   Eigen::Quaterniond q(w, x, y, z);
   const double n = q.norm();
@@ -247,25 +253,29 @@ void read_xsens_rows(const std::vector<Line>& lines, std::size_t first, char del
   // SampleTimeFine when every row has it (the device clock, shared by synced sensors); else the
   // PacketCounter (16 bit) at the header's rate; else the row index at that rate.
   std::vector<std::int64_t> t(rows.size());
+  std::vector<double> counter;  // PacketCounter, unwrapped (16 bit)
+  if (pc_everywhere) {
+    Unwrapper u(65536.0);
+    std::size_t missing = 0;
+    for (const auto& r : rows) {
+      const double n = u(*r.get(*l.packet_counter));
+      if (!(std::abs(n) < 1e12)) throw InputError(at(source, r.line), "PacketCounter out of range");
+      if (!counter.empty() && n > counter.back() + 1) missing += static_cast<std::size_t>(n - counter.back() - 1);
+      counter.push_back(n);
+    }
+    if (missing > 0) rec.notes.push_back(sensor.name + ": " + std::to_string(missing) + " packets missing (PacketCounter gaps)");
+  }
   if (stf_everywhere) {
     Unwrapper u(time.tick_wrap);
     for (std::size_t i = 0; i < rows.size(); ++i)
-      t[i] = std::llround(u(*rows[i].get(*l.sample_time_fine)) * time.tick_s * 1e9);
+      t[i] = to_ns(u(*rows[i].get(*l.sample_time_fine)) * time.tick_s, source, rows[i].line);
     rec.time_source = "SampleTimeFine (" + std::string(time.tick_s == 1e-4 ? "10 kHz ticks" : "µs") + ", wraps at 2^32)";
   } else if (time.rate_hz > 0.0) {
-    Unwrapper u(65536.0);
-    std::size_t missing = 0;
-    std::optional<double> prev;
-    for (std::size_t i = 0; i < rows.size(); ++i) {
-      const double n = pc_everywhere ? u(*rows[i].get(*l.packet_counter)) : static_cast<double>(i);
-      if (prev && n > *prev + 1) missing += static_cast<std::size_t>(n - *prev - 1);
-      prev = n;
-      t[i] = std::llround(n / time.rate_hz * 1e9);
-    }
+    for (std::size_t i = 0; i < rows.size(); ++i)
+      t[i] = to_ns((pc_everywhere ? counter[i] : static_cast<double>(i)) / time.rate_hz, source, rows[i].line);
     rec.time_source = pc_everywhere ? "PacketCounter / update rate (" + std::to_string(time.rate_hz) + " Hz)" +
                                           (l.sample_time_fine ? ": SampleTimeFine is empty" : "")
                                     : "row index / update rate (no SampleTimeFine or PacketCounter)";
-    if (missing > 0) rec.notes.push_back(sensor.name + ": " + std::to_string(missing) + " packets missing (PacketCounter gaps)");
   } else {
     throw InputError(source, "no time: neither SampleTimeFine in every row nor an update rate in the header");
   }
@@ -423,7 +433,7 @@ VendorRecording parse_xsens_dot(std::string_view text, const std::string& source
   // DOT's SampleTimeFine counts microseconds (16667 per sample at 60 Hz).
   read_xsens_rows(lines, i + 1, ',', names, xsens_layout(cols), XsensTime{1e-6, 4294967296.0, rec.rate_hz}, source, s,
                   rec);
-  if (cols.find("FreeAcc_X")) rec.notes.push_back(s.name + ": FreeAcc_* (earth-frame acceleration without gravity) not used");
+  if (cols.find("FreeAcc_X")) rec.notes.push_back("FreeAcc_* (earth-frame acceleration without gravity) not used");
   rec.sensors.push_back(std::move(s));
   check_has_samples(rec, source);
   return rec;
@@ -474,7 +484,7 @@ VendorRecording parse_apdm_csv(std::string_view text, const std::string& source)
     const Row r{split(lines[j].text, ','), lines[j].number, &source, &names};
     const auto time = r.get(*time_col);
     if (!time) throw InputError(at(source, r.line), "empty Time");
-    const std::int64_t t = std::llround(*time * 1e9);
+    const std::int64_t t = to_ns(*time, source, r.line);
     for (auto& L : ls) {
       if (L.quat)
         if (const auto v = r.get_all(*L.quat); v && L.qc.accept(t, source, r.line)) {
@@ -542,7 +552,7 @@ VendorRecording parse_opensense_sto(std::string_view text, const std::string& so
                                              std::to_string(names.size()) + " (truncated row?)");
     const auto time = number(f[0], source, line, "time");
     if (!time) throw InputError(at(source, line), "empty time");
-    const std::int64_t t = std::llround(*time * 1e9);
+    const std::int64_t t = to_ns(*time, source, line);
     if (!check.accept(t, source, line)) continue;
     for (std::size_t c = 1; c < names.size(); ++c) {
       const auto parts = split(f[c], ',');

@@ -168,6 +168,18 @@ VendorStreams map_vendor_sensors(const std::vector<VendorRecording>& recordings,
       out.assignments.push_back("sensor " + std::to_string(id) + " = " + label(s) + " -> " + std::string(name(*seg)) +
                                 " (" + how + ")");
     }
+  // One time base for all: t = 0 at the earliest mapped sample (the files of one recording share
+  // their device clock, so this keeps them aligned).
+  std::optional<std::int64_t> t0;
+  for (const auto& q : out.orientation)
+    if (!q.t_ns.empty()) t0 = std::min(t0.value_or(q.t_ns.front()), q.t_ns.front());
+  for (const auto& r : out.raw)
+    if (!r.t_ns.empty()) t0 = std::min(t0.value_or(r.t_ns.front()), r.t_ns.front());
+  out.t0_ns = t0.value_or(0);
+  for (auto& q : out.orientation)
+    for (auto& t : q.t_ns) t -= out.t0_ns;
+  for (auto& r : out.raw)
+    for (auto& t : r.t_ns) t -= out.t0_ns;
   return out;
 }
 

@@ -48,9 +48,11 @@ struct VendorStreams {
   std::vector<RawStream> raw;                 ///< mapped sensors that have Acc/Gyr
   std::vector<std::string> assignments;       ///< "sensor 1 = Pelvis (file.csv) -> pelvis (map line 3)"
   std::vector<std::string> unmapped;          ///< sensors no key and no built-in name matched (ignored)
+  std::int64_t t0_ns = 0;  ///< the files' stamp that became t = 0 (the earliest mapped sample)
 };
 
-/// Matches every sensor of every recording against the map (nullptr: built-in names only).
+/// Matches every sensor of every recording against the map (nullptr: built-in names only);
+/// stamps are shifted so that the earliest mapped sample is at t = 0.
 /// Keys compare case-insensitively. Throws InputError when two sensors land on one segment or a
 /// map key matches more than one sensor.
 VendorStreams map_vendor_sensors(const std::vector<VendorRecording>& recordings, const VendorMap* map);

@@ -17,3 +17,6 @@ if(orocos_kdl_FOUND AND tinyxml2_FOUND)
     target_compile_definitions(test_urdf PRIVATE TWISTMOCAP_HAVE_URDFDOM)
   endif()
 endif()
+# Vendor IMU exports (Xsens MT/DOT, APDM, OpenSense) and the vendor map, on the samples in tests/data/imu.
+twistmocap_unit_test(test_vendor_imu SOURCES test_vendor_imu.cpp LIBS twistmocap_io)
+twistmocap_unit_test(test_vendor_map_yaml SOURCES test_vendor_map_yaml.cpp LIBS twistmocap_io)
