@@ -283,6 +283,8 @@ int run_vendor_process(const ProcessOptions& o, const Inputs& in) {
     throw io::InputError("process", "give either vendor files or twistmocap stream CSVs, not both");
   if (in.sensors)
     throw io::InputError(*in.sensors, "vendor files take a vendor map (--vendor-map), not a sensor map");
+  OfflinePipelineParams params = pipeline_params(o);
+  set_procedure(o, true, params);  // first: option errors before reading files
   io::VendorReadOptions ro;
   ro.sto_frame = o.sto_frame;
   std::vector<io::VendorRecording> recs;
@@ -310,8 +312,6 @@ int run_vendor_process(const ProcessOptions& o, const Inputs& in) {
   if (o.subject.height_m) model = make_body_model(*o.subject.height_m);
   else if (in.body) model = io::load_body_model(*in.body);
   else model = make_body_model(SubjectOptions::kDefaultHeightM);
-  OfflinePipelineParams params = pipeline_params(o);
-  set_procedure(o, true, params);
 
   // Quaternions (the vendor's own fusion) when every mapped sensor has them, else raw.
   const bool all_q = vs.orientation.size() == vs.map.size(), all_raw = vs.raw.size() == vs.map.size();
