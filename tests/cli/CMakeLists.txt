@@ -22,7 +22,7 @@ set_tests_properties(cli.fusion_ros2 PROPERTIES LABELS "dds;cli" TIMEOUT 60
 # `process` on the real vendor recordings (tests/data/imu; docs/real-data.md): the runs write
 # skeleton CSVs (fixtures), test_vendor_real_data checks them; "errors" checks vendor input errors.
 set(_vendor ${CMAKE_CURRENT_SOURCE_DIR}/vendor_e2e.cmake)
-foreach(case dot mt errors)
+foreach(case dot mt opensense errors)
   add_test(NAME cli.vendor.${case}
            COMMAND ${CMAKE_COMMAND} -DEXE=$<TARGET_FILE:twistmocap> -DCASE=${case}
                    -DWORK=${CMAKE_CURRENT_BINARY_DIR}/work/vendor/${case} -DDATA=${PROJECT_SOURCE_DIR}/tests/data
@@ -31,6 +31,7 @@ foreach(case dot mt errors)
 endforeach()
 set_tests_properties(cli.vendor.dot PROPERTIES FIXTURES_SETUP vendor_dot)
 set_tests_properties(cli.vendor.mt PROPERTIES FIXTURES_SETUP vendor_mt)
+set_tests_properties(cli.vendor.opensense PROPERTIES FIXTURES_SETUP vendor_opensense)
 add_executable(test_vendor_real_data test_vendor_real_data.cpp)
 target_link_libraries(test_vendor_real_data PRIVATE twistmocap_io GTest::gtest_main twistmocap_warnings)
 target_compile_definitions(test_vendor_real_data PRIVATE TWISTMOCAP_VENDOR_WORK="${CMAKE_CURRENT_BINARY_DIR}/work/vendor")
@@ -38,3 +39,5 @@ add_test(NAME cli.vendor.check_dot COMMAND test_vendor_real_data --gtest_filter=
 add_test(NAME cli.vendor.check_mt COMMAND test_vendor_real_data --gtest_filter=XsensMt.*)
 set_tests_properties(cli.vendor.check_dot PROPERTIES LABELS "unit;cli" FIXTURES_REQUIRED vendor_dot)
 set_tests_properties(cli.vendor.check_mt PROPERTIES LABELS "unit;cli" FIXTURES_REQUIRED vendor_mt)
+add_test(NAME cli.vendor.check_opensense COMMAND test_vendor_real_data --gtest_filter=OpenSense.*)
+set_tests_properties(cli.vendor.check_opensense PROPERTIES LABELS "unit;cli" FIXTURES_REQUIRED vendor_opensense)

@@ -112,5 +112,18 @@ TEST(XsensMt, OurFilterOnXsensRawDataAgreesWithXsensOrientationOnTheKnee) {
   EXPECT_GT(min_of(fq), -15.0);  // no hyperextension beyond the one pose's offsets
 }
 
+TEST(OpenSense, TheStandingCalibrationTrialStaysAtZeroOnEveryLegJoint) {
+  // 8 MTw, standing still for the whole (cut, 2.5 s) trial: the one pose is the zero, and
+  // nothing moves afterwards (measured ≤ 0.5°).
+  const io::AngleTable a = io::read_skeleton_angles(kWork + "/opensense/sto.csv");
+  ASSERT_GT(a.t_ns.size(), 90u);
+  for (const char* side : {"left", "right"})
+    for (const char* j : {"_hip_flexion_deg", "_hip_adduction_deg", "_knee_flexion_deg", "_knee_varus_deg",
+                          "_ankle_dorsiflexion_deg"}) {
+      const Series s = column(a, std::string(side) + j);
+      EXPECT_LT(max_abs_before(s, 1e9), 1.5) << side << j;
+    }
+}
+
 }  // namespace
 }  // namespace twistmocap

@@ -28,6 +28,16 @@ elseif(CASE STREQUAL "mt")
   run(0 o process --vendor-map ${mt}/right_leg.yaml --heading-from right_thigh:-z --input raw --out ${WORK}/mt_raw.csv
       ${mt_files})
   expect_in("${o}" "(raw input, filter vqf)")
+elseif(CASE STREQUAL "opensense")
+  # OpenSense's standing calibration trial: <body>_imu columns need no map.
+  run(0 o process --heading-from pelvis:-z --out ${WORK}/sto.csv
+      ${DATA}/imu/opensense/MT_012005D6_009-quaternions_calibration_trial_Facing_negX.sto)
+  expect_in("${o}" "OpenSense .sto, 8 sensors")
+  expect_in("${o}" "pelvis_imu")
+  expect_in("${o}" "-> pelvis (built-in name)")
+  expect_in("${o}" "calcn_l_imu")
+  expect_in("${o}" "-> left_foot (built-in name)")
+  expect_in("${o}" "calibration ok")
 elseif(CASE STREQUAL "errors")
   # Vendor files need a heading for the one pose.
   run(2 o process --vendor-map ${dot}/legs.yaml --out ${WORK}/x.csv ${dot_files})

@@ -183,7 +183,7 @@ TEST(OpenSense, EightImuColumnsInTheVendorsZUpEarthFrame) {
   EXPECT_EQ(r.sensors[7].name, "calcn_l_imu");
   for (const auto& s : r.sensors) {
     ASSERT_TRUE(s.orientation);
-    EXPECT_EQ(s.orientation->t_ns.size(), 100u);  // cut at 100 rows
+    EXPECT_EQ(s.orientation->t_ns.size(), 250u);  // cut at 250 rows
     EXPECT_EQ(s.orientation->t_ns.front(), 678'000'000'000);
   }
   // A standing trial, MTw x axis along the trunk, thighs and shanks: vertical in z (z up), not in y.
