@@ -332,6 +332,19 @@ std::vector<std::string> names_of(const std::vector<std::string_view>& header) {
   return n;
 }
 
+/// The column header at lines[h] and the rows after it, as sensor `s` of `rec` (SampleTimeFine
+/// in units of tick_s). Returns the columns.
+Columns read_xsens_table(const std::vector<Line>& lines, std::size_t h, char delim, double tick_s, const std::string& source,
+                         VendorSensor s, VendorRecording& rec) {
+  const auto header = split(lines[h].text, delim);
+  const Columns cols(header);
+  read_xsens_rows(lines, h + 1, delim, names_of(header), xsens_layout(cols), XsensTime{tick_s, 4294967296.0, rec.rate_hz},
+                  source, s, rec);
+  rec.sensors.push_back(std::move(s));
+  check_has_samples(rec, source);
+  return cols;
+}
+
 std::string file_stem(const std::string& source) { return std::filesystem::path(source).stem().string(); }
 
 /// "…_00B421AF" → "00B421AF" (MT Manager names exports <prefix>_<device id>.txt); else the stem.
@@ -399,16 +412,10 @@ VendorRecording parse_xsens_mt(std::string_view text, const std::string& source)
   const std::string_view h = lines[i].text;
   // MT Manager exports tab-separated by default; comma or semicolon when so configured.
   const char delim = h.find('\t') != std::string_view::npos ? '\t' : h.find(';') != std::string_view::npos ? ';' : ',';
-  const auto header = split(h, delim);
-  const auto names = names_of(header);
-  const Columns cols(header);
   VendorSensor s;
   s.name = xsens_device_id(source);
   s.file = source;
-  read_xsens_rows(lines, i + 1, delim, names, xsens_layout(cols), XsensTime{1e-4, 4294967296.0, rec.rate_hz}, source, s,
-                  rec);
-  rec.sensors.push_back(std::move(s));
-  check_has_samples(rec, source);
+  read_xsens_table(lines, i, delim, 1e-4, source, std::move(s), rec);
   return rec;
 }
 
@@ -427,15 +434,9 @@ VendorRecording parse_xsens_dot(std::string_view text, const std::string& source
   }
   if (i >= lines.size()) throw InputError(source, "no column header (a line starting with PacketCounter)");
   if (s.name.empty()) s.name = file_stem(source);
-  const auto header = split(lines[i].text, ',');
-  const auto names = names_of(header);
-  const Columns cols(header);
   // DOT's SampleTimeFine counts microseconds (16667 per sample at 60 Hz).
-  read_xsens_rows(lines, i + 1, ',', names, xsens_layout(cols), XsensTime{1e-6, 4294967296.0, rec.rate_hz}, source, s,
-                  rec);
+  const Columns cols = read_xsens_table(lines, i, ',', 1e-6, source, std::move(s), rec);
   if (cols.find("FreeAcc_X")) rec.notes.push_back("FreeAcc_* (earth-frame acceleration without gravity) not used");
-  rec.sensors.push_back(std::move(s));
-  check_has_samples(rec, source);
   return rec;
 }
 

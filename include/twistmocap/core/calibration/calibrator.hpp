@@ -244,20 +244,18 @@ struct CalibrationProcedure {
   std::optional<FacingFromAxis> facing_from_axis;  ///< used only when second is empty
   EarthAlignment common_R_earth;
 
-  /// One still pose, facing from a sensor axis (OpenSense-style).
-  static CalibrationProcedure one_pose(CalibrationPose pose, FacingFromAxis axis) {
-    CalibrationProcedure p;
-    p.first = pose;
-    p.second.reset();
-    p.facing_from_axis = axis;
-    return p;
-  }
   /// One still pose, facing given in the common earth frame.
   static CalibrationProcedure one_pose(CalibrationPose pose, double facing_in_earth_rad) {
     CalibrationProcedure p;
     p.first = pose;
     p.second.reset();
     p.facing_in_earth_rad = facing_in_earth_rad;
+    return p;
+  }
+  /// One still pose, facing from a sensor axis (OpenSense-style).
+  static CalibrationProcedure one_pose(CalibrationPose pose, FacingFromAxis axis) {
+    CalibrationProcedure p = one_pose(pose, 0.0);
+    p.facing_from_axis = axis;
     return p;
   }
 };
