@@ -22,7 +22,7 @@ set_tests_properties(cli.fusion_ros2 PROPERTIES LABELS "dds;cli" TIMEOUT 60
 # `process` on the real vendor recordings (tests/data/imu; docs/real-data.md): the runs write
 # skeleton CSVs (fixtures), test_vendor_real_data checks them; "errors" checks vendor input errors.
 set(_vendor ${CMAKE_CURRENT_SOURCE_DIR}/vendor_e2e.cmake)
-foreach(case dot mt opensense errors)
+foreach(case dot mt opensense one_pose_sim errors)
   add_test(NAME cli.vendor.${case}
            COMMAND ${CMAKE_COMMAND} -DEXE=$<TARGET_FILE:twistmocap> -DCASE=${case}
                    -DWORK=${CMAKE_CURRENT_BINARY_DIR}/work/vendor/${case} -DDATA=${PROJECT_SOURCE_DIR}/tests/data

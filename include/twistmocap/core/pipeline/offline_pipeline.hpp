@@ -5,7 +5,9 @@
 //                    ─► accelerometer bias from the calibration's still windows, subtracted, and
 //                       the filter run again (raw input, AccBiasCorrectionParams; acc_bias.hpp)
 //   earth_R_sensor   ─► slerp to the frame times (frame_rate_hz grid from the first common stamp)
-//                    ─► Calibrator (still N-pose then T-pose, found automatically, calibrator.hpp)
+//                    ─► Calibrator (still N-pose then T-pose, found automatically, calibrator.hpp;
+//                       or one still pose with the facing from a sensor axis or given:
+//                       CalibrationProcedure::one_pose, for vendor recordings)
 //                    ─► FrameSolver for every frame (eq. 4, PoE kinematics, ISB and inter-segment angles)
 // Without magnetometer (6D) the raw path adds a gyro re-zero at still phases and a one-time
 // heading alignment (magnetometer_free.hpp), and the frames get the joint-constraint heading
@@ -64,7 +66,7 @@ struct OfflinePipelineParams {
   FilterParams filter{};                  ///< which orientation filter, with its parameters; raw input only
   AccBiasCorrectionParams acc_bias{};     ///< raw input only
   double frame_rate_hz = 40.0;            ///< skeleton frame rate [Hz], > 0
-  CalibrationProcedure procedure{};       ///< default: N-pose, then T-pose (facing from the arms)
+  CalibrationProcedure procedure{};       ///< default: N-pose, then T-pose (facing from the arms); one_pose(…): one still N-pose
   CalibratorParams calibrator{};
   FrameSolverParams solver{};
   /// Magnetometer-free (6D) runs: correct each segment's heading relative to its parent from the
