@@ -63,7 +63,8 @@ std::string_view trim(std::string_view s) {
 
 std::string at(const std::string& source, int line) { return source + ":" + std::to_string(line); }
 
-/// A number; nullopt for an empty field; InputError for anything else that is not one.
+/// A number; nullopt for an empty field; NaN for "nan" (newer MT Manager exports write NaN for a
+/// missing value); InputError for anything else that is not one.
 std::optional<double> number(std::string_view field, const std::string& source, int line, std::string_view column) {
   field = trim(field);
   if (field.empty()) return std::nullopt;
@@ -72,7 +73,7 @@ std::optional<double> number(std::string_view field, const std::string& source, 
   if (*b == '+') ++b;
   double v = 0.0;
   const auto [p, ec] = std::from_chars(b, e, v);
-  if (ec != std::errc() || p != e || !std::isfinite(v))
+  if (ec != std::errc() || p != e || std::isinf(v))
     throw InputError(at(source, line),
                      "column " + std::string(column) + ": '" + std::string(field) + "' is not a number");
   return v;
@@ -111,23 +112,35 @@ struct Row {
   int line = 0;
   const std::string* source = nullptr;
   const std::vector<std::string>* names = nullptr;
+  std::size_t* nan_sets = nullptr;  ///< counts column sets skipped for a NaN (may be null)
 
   std::optional<double> get(std::size_t c) const {
     if (c >= f.size()) return std::nullopt;
     return number(f[c], *source, line, c < names->size() ? (*names)[c] : std::to_string(c + 1));
   }
-  /// All of the columns, or nullopt when any is empty/absent (a partial set is malformed).
+  /// A single finite value, or nullopt (empty or NaN).
+  std::optional<double> get_finite(std::size_t c) const {
+    const auto v = get(c);
+    if (!v || std::isnan(*v)) return std::nullopt;
+    return v;
+  }
+  /// All of the columns, or nullopt when all are empty or some are NaN (counted in nan_sets);
+  /// some given and others empty is malformed.
   template <std::size_t N>
   std::optional<std::array<double, N>> get_all(const std::array<std::size_t, N>& cols) const {
     std::array<double, N> v{};
-    std::size_t present = 0;
+    std::size_t present = 0, nans = 0;
     for (std::size_t i = 0; i < N; ++i)
       if (const auto x = get(cols[i])) {
         v[i] = *x;
-        ++present;
+        ++(std::isnan(*x) ? nans : present);
       }
     if (present == N) return v;
-    if (present != 0)
+    if (nans > 0 && present + nans == N) {
+      if (nan_sets) ++*nan_sets;
+      return std::nullopt;
+    }
+    if (present + nans != 0)
       throw InputError(at(*source, line), "only " + std::to_string(present) + " of the " + std::to_string(N) +
                                               " values of " + (*names)[cols[0]] + "… given (truncated row?)");
     return std::nullopt;
@@ -241,13 +254,14 @@ void read_xsens_rows(const std::vector<Line>& lines, std::size_t first, char del
     throw InputError(at(source, lines[first - 1].number),
                      "no orientation (Quat_*, Mat[r][c], Roll/Pitch/Yaw, Euler_*) and no Acc_*/Gyr_* columns");
   std::vector<Row> rows;
+  std::size_t nan_sets = 0;
   bool stf_everywhere = l.sample_time_fine.has_value();
   bool pc_everywhere = l.packet_counter.has_value();
   for (std::size_t i = first; i < lines.size(); ++i) {
     if (trim(lines[i].text).empty()) continue;
-    Row r{split(lines[i].text, delim), lines[i].number, &source, &names};
-    if (stf_everywhere && !r.get(*l.sample_time_fine)) stf_everywhere = false;
-    if (pc_everywhere && !r.get(*l.packet_counter)) pc_everywhere = false;
+    Row r{split(lines[i].text, delim), lines[i].number, &source, &names, &nan_sets};
+    if (stf_everywhere && !r.get_finite(*l.sample_time_fine)) stf_everywhere = false;
+    if (pc_everywhere && !r.get_finite(*l.packet_counter)) pc_everywhere = false;
     rows.push_back(std::move(r));
   }
   // SampleTimeFine when every row has it (the device clock, shared by synced sensors); else the
@@ -319,6 +333,8 @@ void read_xsens_rows(const std::vector<Line>& lines, std::size_t first, char del
       }
     }
   }
+  if (nan_sets > 0)
+    rec.notes.push_back(sensor.name + ": " + std::to_string(nan_sets) + " NaN values (orientation or Acc/Gyr/Mag) skipped");
   if (qc.repeated + rc.repeated > 0)
     rec.notes.push_back(sensor.name + ": " + std::to_string(std::max(qc.repeated, rc.repeated)) +
                         " rows with a repeated stamp dropped");
@@ -478,11 +494,12 @@ VendorRecording parse_apdm_csv(std::string_view text, const std::string& source)
     ls[k].quat = cols.all<4>({p + "/Orientation/Scalar", p + "/Orientation/X", p + "/Orientation/Y", p + "/Orientation/Z"});
   }
   std::size_t j = i + 1;
+  std::size_t nan_sets = 0;
   // The units row (s,m/s^2,…) follows the header.
   if (j < lines.size() && starts_with_ci(trim(lines[j].text), "s,")) ++j;
   for (; j < lines.size(); ++j) {
     if (trim(lines[j].text).empty()) continue;
-    const Row r{split(lines[j].text, ','), lines[j].number, &source, &names};
+    const Row r{split(lines[j].text, ','), lines[j].number, &source, &names, &nan_sets};
     const auto time = r.get(*time_col);
     if (!time) throw InputError(at(source, r.line), "empty Time");
     const std::int64_t t = to_ns(*time, source, r.line);
@@ -508,6 +525,7 @@ VendorRecording parse_apdm_csv(std::string_view text, const std::string& source)
     }
   }
   rec.time_source = "Time column (s)";
+  if (nan_sets > 0) rec.notes.push_back(std::to_string(nan_sets) + " NaN values (orientation or Acc/Gyr/Mag) skipped");
   for (std::size_t k = 0; k < labels.size(); ++k) {
     VendorSensor s;
     s.name = labels[k];
@@ -540,6 +558,7 @@ VendorRecording parse_opensense_sto(std::string_view text, const std::string& so
     throw InputError(at(source, lines[i + 1].number), "the column header must start with 'time'");
   std::vector<QuaternionStream> q(names.size());
   StampCheck check;
+  std::size_t nan_cells = 0;
   // OpenSim ground (y up) → ours (z up): v_ours = Rx(+90°) · v_opensim.
   const Eigen::Quaterniond turn = frame == StoFrame::YUp
                                       ? Eigen::Quaterniond(Eigen::AngleAxisd(std::numbers::pi / 2, Eigen::Vector3d::UnitX()))
@@ -566,11 +585,16 @@ VendorRecording parse_opensense_sto(std::string_view text, const std::string& so
         if (!x) throw InputError(at(source, line), "column " + names[c] + ": empty quaternion component");
         v[k] = *x;
       }
+      if (std::isnan(v[0] + v[1] + v[2] + v[3])) {  // a sample the sensor did not deliver
+        ++nan_cells;
+        continue;
+      }
       q[c].t_ns.push_back(t);
       q[c].earth_R_sensor.push_back(turn * checked_quaternion(v[0], v[1], v[2], v[3], source, line));
     }
   }
   rec.time_source = "time column (s)";
+  if (nan_cells > 0) rec.notes.push_back(std::to_string(nan_cells) + " NaN quaternions skipped");
   for (std::size_t c = 1; c < names.size(); ++c) {
     if (q[c].t_ns.empty()) continue;
     VendorSensor s;

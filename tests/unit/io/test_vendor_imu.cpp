@@ -226,6 +226,16 @@ TEST(VendorErrors, MalformedInputNamesFileAndLine) {
   expect_error_at("DataType=Quaternion\nendheader\ntime\ta_imu\tb_imu\n0\t1,0,0,0\n", "f.txt:4", "truncated");
   expect_error_at("Sample Rate:,128,Hz\nTime,A/Acceleration/X,A/Acceleration/Y,A/Acceleration/Z\n", "f.txt", "no samples");
   expect_error_at("hello\nworld\n", "f.txt", "not a vendor IMU export");
+  // NaN (newer MT Manager exports: a value the sensor did not deliver) skips that sample only.
+  const VendorRecording nan = parse_vendor(
+      mt.substr(0, mt.size() - 1) + "\tQuat_q0\tQuat_q1\tQuat_q2\tQuat_q3\n1\t\tNaN\t0\t9.8\t0\t0\t0\t1\t0\t0\t0\n"
+                                  "2\t\t0\t0\t9.8\t0\t0\t0\tnan\tnan\tnan\tnan\n3\t\t0\t0\t9.8\t0\t0\t0\t1\t0\t0\t0\n",
+      "f.txt");
+  EXPECT_EQ(nan.sensors[0].raw->t_ns, (std::vector<std::int64_t>{20'000'000, 30'000'000}));
+  EXPECT_EQ(nan.sensors[0].orientation->t_ns, (std::vector<std::int64_t>{10'000'000, 30'000'000}));
+  ASSERT_EQ(nan.notes.size(), 1u);
+  EXPECT_NE(nan.notes[0].find("2 NaN values"), std::string::npos) << nan.notes[0];
+  expect_error_at(mt + "1\t\tinf\t0\t9.8\t0\t0\t0\n", "f.txt:3", "'inf' is not a number");
   // Unknown columns are ignored; a known one is enough.
   EXPECT_NO_THROW(parse_vendor(mt.substr(0, mt.size() - 1) + "\tWhatever\n1\t\t0\t0\t9.8\t0\t0\t0\tx\n", "f.txt"));
 }
