@@ -426,8 +426,13 @@ VendorRecording parse_xsens_mt(std::string_view text, const std::string& source)
   }
   if (i >= lines.size()) throw InputError(source, "no column header after the '//' lines");
   const std::string_view h = lines[i].text;
-  // MT Manager exports tab-separated by default; comma or semicolon when so configured.
-  const char delim = h.find('\t') != std::string_view::npos ? '\t' : h.find(';') != std::string_view::npos ? ';' : ',';
+  // MT Manager exports tab-separated by default; semicolon, comma or space when so configured.
+  char delim = ' ';
+  for (const char d : {'\t', ';', ','})
+    if (h.find(d) != std::string_view::npos) {
+      delim = d;
+      break;
+    }
   VendorSensor s;
   s.name = xsens_device_id(source);
   s.file = source;

@@ -3,6 +3,7 @@
 // accelerometer at rest points up in a z-up earth frame, so earth_R_sensor · acc ≈ (0, 0, g).
 // Malformed copies (cut, garbled) give InputError with file:line, never another failure.
 
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <numbers>
@@ -236,6 +237,14 @@ TEST(VendorErrors, MalformedInputNamesFileAndLine) {
   ASSERT_EQ(nan.notes.size(), 1u);
   EXPECT_NE(nan.notes[0].find("2 NaN values"), std::string::npos) << nan.notes[0];
   expect_error_at(mt + "1\t\tinf\t0\t9.8\t0\t0\t0\n", "f.txt:3", "'inf' is not a number");
+  // Other delimiters MT Manager can write.
+  for (const char d : {';', ',', ' '}) {
+    std::string t = mt + "1\t\t0\t0\t9.8\t0\t0\t0\n";
+    std::replace(t.begin(), t.end(), '\t', d);
+    const VendorRecording r = parse_vendor(t, "f.txt");
+    ASSERT_TRUE(r.sensors[0].raw) << d;
+    EXPECT_DOUBLE_EQ(r.sensors[0].raw->samples[0].acc_m_s2.z(), 9.8) << d;
+  }
   // Unknown columns are ignored; a known one is enough.
   EXPECT_NO_THROW(parse_vendor(mt.substr(0, mt.size() - 1) + "\tWhatever\n1\t\t0\t0\t9.8\t0\t0\t0\tx\n", "f.txt"));
 }
