@@ -23,3 +23,25 @@ add_test(NAME cli.export
          COMMAND ${CMAKE_COMMAND} -DEXE=$<TARGET_FILE:twistmocap> -DWORK=${CMAKE_CURRENT_BINARY_DIR}/work/export
                  -P ${CMAKE_CURRENT_SOURCE_DIR}/export_cli.cmake)
 set_tests_properties(cli.export PROPERTIES LABELS "unit;cli" TIMEOUT 120)
+# `process` on the real vendor recordings (tests/data/imu; docs/real-data.md): the runs write
+# skeleton CSVs (fixtures), test_vendor_real_data checks them; "errors" checks vendor input errors.
+set(_vendor ${CMAKE_CURRENT_SOURCE_DIR}/vendor_e2e.cmake)
+foreach(case dot mt opensense one_pose_sim errors)
+  add_test(NAME cli.vendor.${case}
+           COMMAND ${CMAKE_COMMAND} -DEXE=$<TARGET_FILE:twistmocap> -DCASE=${case}
+                   -DWORK=${CMAKE_CURRENT_BINARY_DIR}/work/vendor/${case} -DDATA=${PROJECT_SOURCE_DIR}/tests/data
+                   -P ${_vendor})
+  set_tests_properties(cli.vendor.${case} PROPERTIES LABELS "unit;cli" TIMEOUT 120)
+endforeach()
+set_tests_properties(cli.vendor.dot PROPERTIES FIXTURES_SETUP vendor_dot)
+set_tests_properties(cli.vendor.mt PROPERTIES FIXTURES_SETUP vendor_mt)
+set_tests_properties(cli.vendor.opensense PROPERTIES FIXTURES_SETUP vendor_opensense)
+add_executable(test_vendor_real_data test_vendor_real_data.cpp)
+target_link_libraries(test_vendor_real_data PRIVATE twistmocap_io GTest::gtest_main twistmocap_warnings)
+target_compile_definitions(test_vendor_real_data PRIVATE TWISTMOCAP_VENDOR_WORK="${CMAKE_CURRENT_BINARY_DIR}/work/vendor")
+add_test(NAME cli.vendor.check_dot COMMAND test_vendor_real_data --gtest_filter=XsensDot.*)
+add_test(NAME cli.vendor.check_mt COMMAND test_vendor_real_data --gtest_filter=XsensMt.*)
+set_tests_properties(cli.vendor.check_dot PROPERTIES LABELS "unit;cli" FIXTURES_REQUIRED vendor_dot)
+set_tests_properties(cli.vendor.check_mt PROPERTIES LABELS "unit;cli" FIXTURES_REQUIRED vendor_mt)
+add_test(NAME cli.vendor.check_opensense COMMAND test_vendor_real_data --gtest_filter=OpenSense.*)
+set_tests_properties(cli.vendor.check_opensense PROPERTIES LABELS "unit;cli" FIXTURES_REQUIRED vendor_opensense)

@@ -25,3 +25,6 @@ twistmocap_unit_test(test_skeleton_csv_rows SOURCES test_skeleton_csv_rows.cpp L
 find_package(nlohmann_json 3 REQUIRED)
 twistmocap_unit_test(test_range_of_motion_table SOURCES test_range_of_motion_table.cpp
                      LIBS twistmocap_io nlohmann_json::nlohmann_json)
+# Vendor IMU exports (Xsens MT/DOT, APDM, OpenSense) and the vendor map, on the samples in tests/data/imu.
+twistmocap_unit_test(test_vendor_imu SOURCES test_vendor_imu.cpp LIBS twistmocap_io)
+twistmocap_unit_test(test_vendor_map_yaml SOURCES test_vendor_map_yaml.cpp LIBS twistmocap_io)
