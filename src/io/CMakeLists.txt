@@ -7,6 +7,12 @@ target_sources(twistmocap_io PRIVATE body_model_yaml.cpp sensor_map_yaml.cpp ros
 target_sources(twistmocap_io PRIVATE csv.cpp sensor_streams_csv.cpp skeleton_csv.cpp recording_meta.cpp)
 target_sources(twistmocap_io PRIVATE bvh.cpp)
 target_sources(twistmocap_io PRIVATE urdf.cpp)
+# MCAP recordings (`record`): chunks compressed with Debian's libzstd-dev / liblz4-dev.
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(ZSTD REQUIRED IMPORTED_TARGET libzstd)
+pkg_check_modules(LZ4 REQUIRED IMPORTED_TARGET liblz4)
+target_sources(twistmocap_io PRIVATE mcap_format.cpp mcap_writer.cpp mcap_reader.cpp mcap_recover.cpp)
+target_link_libraries(twistmocap_io PRIVATE PkgConfig::ZSTD PkgConfig::LZ4)
 
 # twistmocap_hdf5: BROAD trials in HDF5 (C API). Its own target so that only its users link HDF5.
 find_package(HDF5 REQUIRED COMPONENTS C)
