@@ -31,6 +31,8 @@ endfunction()
 
 twistmocap_unit_test(bus_options_test SOURCES bus_options_test.cpp LIBS twistmocap_bus)
 twistmocap_unit_test(ros2_names_test SOURCES ros2_names_test.cpp LIBS twistmocap_bus)
+# The vendor-free CDR codec (bus/cdr.hpp) of what MCAP recordings hold.
+twistmocap_unit_test(cdr_test SOURCES cdr_test.cpp LIBS twistmocap_bus)
 
 twistmocap_dds_test(dds_same_vendor_test DOMAIN 101 LABELS dds
   SOURCES pubsub_test.cpp DEFINITIONS TWISTMOCAP_CROSS_VENDOR=0)
