@@ -52,3 +52,6 @@ twistmocap_dds_test(dds_ros2_wire_test DOMAIN 105 LABELS "dds;cross_vendor;ros2"
 find_package(CycloneDDS REQUIRED)
 twistmocap_dds_test(dds_ros2_discovery_test DOMAIN 106 LABELS "dds;cross_vendor;ros2" SOURCES ros2_discovery_test.cpp)
 target_link_libraries(dds_ros2_discovery_test PRIVATE CycloneDDS::ddsc)
+# bus::cdr byte for byte against what both vendors' writers put on the wire (raw Cyclone reader).
+twistmocap_dds_test(dds_cdr_wire_test DOMAIN 232 LABELS "dds;cross_vendor" SOURCES cdr_wire_test.cpp)
+target_link_libraries(dds_cdr_wire_test PRIVATE twistmocap_idl_cyclone CycloneDDS::ddsc)
