@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Installs the npm packages of the independent ROS 2 client (tests/ros2: @foxglove/rtps and the
-# ROS 2 message decoder) exactly as locked in tests/ros2/package-lock.json. Needs node and npm:
+# ROS 2 message decoder) and of the independent MCAP reader (@mcap/core with wasm zstd / lz4)
+# exactly as locked in tests/ros2/package-lock.json. Needs node and npm:
 # taken from the machine when present, else Debian's nodejs and npm packages. Idempotent.
 set -euo pipefail
 cd "$(dirname "$0")/.."

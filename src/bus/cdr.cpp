@@ -282,7 +282,9 @@ constexpr Definition kImu{"sensor_msgs/msg/Imu",
                           "geometry_msgs/Vector3 linear_acceleration\nfloat64[9] linear_acceleration_covariance\n"};
 constexpr Definition kString{"std_msgs/msg/String", "string data\n"};
 
-// Ours: package twistmocap_msgs, field names of idl/, enums as uint8, types fully qualified.
+// Ours: package twistmocap_msgs, field names of idl/ in lower case (ROS 2 field names are
+// [a-z][a-z0-9_]*: earth_R_sensor → earth_r_sensor, mag_uT → mag_ut), enums as uint8, types
+// fully qualified. The names do not change a byte of the CDR.
 constexpr Definition kQuaternion{"twistmocap_msgs/msg/Quaternion", "float64 w\nfloat64 x\nfloat64 y\nfloat64 z\n"};
 constexpr Definition kVector3{"twistmocap_msgs/msg/Vector3", "float64 x\nfloat64 y\nfloat64 z\n"};
 constexpr Definition kImuSample{
@@ -290,12 +292,12 @@ constexpr Definition kImuSample{
     "# twistmocap/imu: one orientation sample of one sensor (idl/ImuSample.idl)\n"
     "uint32 subject_id\nuint32 sensor_id\nuint64 sequence_number\n"
     "int64 sensor_stamp_ns\nint64 publish_stamp_ns\n"
-    "twistmocap_msgs/Quaternion earth_R_sensor\n"
+    "twistmocap_msgs/Quaternion earth_r_sensor\n"
     "uint32 filter_flags\nbool has_gyro\nbool has_acc\nbool has_mag\n"
-    "twistmocap_msgs/Vector3 gyro_rad_s\ntwistmocap_msgs/Vector3 acc_m_s2\ntwistmocap_msgs/Vector3 mag_uT\n"};
+    "twistmocap_msgs/Vector3 gyro_rad_s\ntwistmocap_msgs/Vector3 acc_m_s2\ntwistmocap_msgs/Vector3 mag_ut\n"};
 // IDL SegmentPose / JointState; JointAngles so that it is never taken for sensor_msgs/JointState.
 constexpr Definition kSegmentPose{"twistmocap_msgs/msg/SegmentPose",
-                                  "twistmocap_msgs/Vector3 world_p_segment\ntwistmocap_msgs/Quaternion world_R_segment\n"
+                                  "twistmocap_msgs/Vector3 world_p_segment\ntwistmocap_msgs/Quaternion world_r_segment\n"
                                   "bool valid\nbool stale\n"};
 constexpr Definition kJointAngles{"twistmocap_msgs/msg/JointAngles",
                                   "twistmocap_msgs/Vector3 world_p_joint\nbool position_valid\n"
@@ -312,8 +314,8 @@ constexpr Definition kSkeleton{"twistmocap_msgs/msg/Skeleton",
                                "twistmocap_msgs/SegmentPose[15] segments\ntwistmocap_msgs/JointAngles[14] joints\n"};
 constexpr Definition kSegmentCalibration{"twistmocap_msgs/msg/SegmentCalibration",
                                          "uint32 sensor_id\nuint8 status\n"
-                                         "twistmocap_msgs/Quaternion sensor_R_segment\n"
-                                         "twistmocap_msgs/Quaternion world_R_earth\n"};
+                                         "twistmocap_msgs/Quaternion sensor_r_segment\n"
+                                         "twistmocap_msgs/Quaternion world_r_earth\n"};
 constexpr Definition kCalibration{"twistmocap_msgs/msg/Calibration",
                                   "# twistmocap/calibration (idl/Calibration.idl)\n"
                                   "uint32 subject_id\nuint32 source_id\nuint64 sequence_number\nint64 stamp_ns\n"
@@ -333,13 +335,17 @@ constexpr Definition kStatus{"twistmocap_msgs/msg/Status",
                              "uint64 frames_published\nuint64 frames_incomplete\nuint64 rejected_unknown_sensor\n"
                              "twistmocap_msgs/SensorHealth[15] sensors\n"};
 
-/// The top definition, then each dependency after rosbag2's two-line delimiter.
+/// The top definition, then each dependency after rosbag2's two-line delimiter, named as the
+/// fields refer to it ("MSG: geometry_msgs/Transform": readers match the name exactly).
 std::string full_text(const Definition& top, std::initializer_list<Definition> deps) {
   std::string s(top.text);
   for (const Definition& d : deps) {
+    const std::size_t msg = d.name.find("/msg/");
     s += std::string(80, '=');
     s += "\nMSG: ";
-    s += d.name;
+    s += d.name.substr(0, msg);
+    s += '/';
+    s += d.name.substr(msg + 5);
     s += '\n';
     s += d.text;
   }

@@ -5,6 +5,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cstring>
 #include <set>
 #include <sstream>
@@ -226,22 +227,28 @@ Parsed parse(const std::string& text, const std::string& top) {
   return p;
 }
 
-// "pkg/Type", "Type" (same package) → "pkg/msg/Type"; arrays stripped.
+// "pkg/Type", "Type" (same package as `context`) → "pkg/Type"; arrays stripped.
 std::string resolve(std::string type, const std::string& context) {
   type = type.substr(0, type.find('['));
-  if (kPrimitives.count(type)) return type;
-  const std::string pkg = context.substr(0, context.find('/'));
-  if (type.find('/') == std::string::npos) return pkg + "/msg/" + type;
-  return type.substr(0, type.find('/')) + "/msg/" + type.substr(type.find('/') + 1);
+  if (kPrimitives.count(type) || type.find('/') != std::string::npos) return type;
+  return context.substr(0, context.find('/')) + "/" + type;
+}
+
+// ROS 2 field names (rosidl, and the readers that check them): [a-z], then [a-z0-9] with single _.
+bool ros2_field_name(const std::string& n) {
+  if (n.empty() || n[0] < 'a' || n[0] > 'z' || n.back() == '_' || n.find("__") != std::string::npos) return false;
+  return std::all_of(n.begin(), n.end(), [](char c) { return (c >= 'a' && c <= 'z') || (c >= '0' && c <= '9') || c == '_'; });
 }
 
 template <class T>
 void expect_complete(const std::vector<std::string>& fields) {
-  const std::string name(cdr::schema_name<T>());
+  std::string name(cdr::schema_name<T>());
+  name.erase(name.find("/msg/"), 4);  // the "pkg/Type" the fields and MSG: lines use
   const Parsed p = parse(cdr::schema_text<T>(), name);
   std::set<std::string> used{name};
   for (const auto& [type_name, list] : p.types)
     for (const auto& [type, field] : list) {
+      EXPECT_TRUE(ros2_field_name(field)) << name << ": field name " << field;
       const std::string r = resolve(type, type_name);
       if (kPrimitives.count(r)) continue;
       EXPECT_EQ(p.types.count(r), 1u) << name << ": " << type << " (" << r << ") is not defined";
@@ -255,8 +262,8 @@ void expect_complete(const std::vector<std::string>& fields) {
 
 TEST(CdrSchema, EveryTypeIsDefinedAndTheFieldsAreTheIdls) {
   expect_complete<ImuSample>({"subject_id", "sensor_id", "sequence_number", "sensor_stamp_ns", "publish_stamp_ns",
-                              "earth_R_sensor", "filter_flags", "has_gyro", "has_acc", "has_mag", "gyro_rad_s",
-                              "acc_m_s2", "mag_uT"});
+                              "earth_r_sensor", "filter_flags", "has_gyro", "has_acc", "has_mag", "gyro_rad_s",
+                              "acc_m_s2", "mag_ut"});
   expect_complete<Skeleton>({"subject_id", "source_id", "frame_sequence", "frame_stamp_ns", "oldest_sensor_stamp_ns",
                              "newest_sensor_stamp_ns", "first_sample_publish_stamp_ns", "fusion_publish_stamp_ns",
                              "fusion_state", "calibrated", "segments", "joints"});
@@ -282,7 +289,7 @@ TEST(CdrSchema, NamesAndFixedArrays) {
   const std::string& sk = cdr::schema_text<Skeleton>();
   EXPECT_NE(sk.find("twistmocap_msgs/SegmentPose[15] segments\n"), std::string::npos);
   EXPECT_NE(sk.find("twistmocap_msgs/JointAngles[14] joints\n"), std::string::npos);
-  EXPECT_NE(sk.find("\nMSG: twistmocap_msgs/msg/JointAngles\n"), std::string::npos);
+  EXPECT_NE(sk.find("\nMSG: twistmocap_msgs/JointAngles\n"), std::string::npos);
   EXPECT_NE(sk.find("uint8 fusion_state\n"), std::string::npos);
   EXPECT_NE(cdr::schema_text<Status>().find("twistmocap_msgs/SensorHealth[15] sensors\n"), std::string::npos);
   EXPECT_NE(cdr::schema_text<ros2::Imu>().find("float64[9] orientation_covariance\n"), std::string::npos);

@@ -138,7 +138,9 @@ class CdrWire : public ::testing::Test {
         ++unset_gaps;
       }
       for (std::size_t i = ours.size(); i < wire->size(); ++i) {
-        if (vendor == Vendor::Cyclone) EXPECT_EQ((*wire)[i], std::byte{0}) << "padding";
+        if (vendor == Vendor::Cyclone) {
+          EXPECT_EQ((*wire)[i], std::byte{0}) << "padding";
+        }
       }
       std::cout << name(vendor) << " " << cdr::schema_name<T>() << ": " << ours.size() << " bytes, wire pads "
                 << pad << ", options " << std::to_integer<int>((*wire)[2]) << "," << std::to_integer<int>((*wire)[3])

@@ -6,7 +6,8 @@
 //
 // Schemas are ros2msg text (the MCAP "ros2" profile): the ROS types under their own names
 // ("tf2_msgs/msg/TFMessage"), ours as the package twistmocap_msgs ("twistmocap_msgs/msg/ImuSample",
-// enums as uint8, fixed arrays as Type[15]), each followed by its dependencies in the
+// enums as uint8, fixed arrays as Type[15], the IDL's field names in lower case as ROS 2 requires:
+// earth_r_sensor), each followed by its dependencies in the
 // "================================================================================\nMSG: pkg/Type\n"
 // form rosbag2 writes.
 
