@@ -112,10 +112,12 @@ struct McapWriter::Impl {
   std::span<const std::byte> compress() {
     switch (options.compression) {
       case McapCompression::Zstd: {
+        // Level 1: on IMU streams levels 3 and 6 shrink the file by < 0.5 % at 1.6x and 2.5x
+        // the time (bench_mcap): noisy doubles hardly compress, the rest compresses at any level.
         if (!zstd) zstd = ZSTD_createCCtx();
         compressed.resize(ZSTD_compressBound(chunk.size()));
         const std::size_t n = ZSTD_compressCCtx(zstd, compressed.data(), compressed.size(), chunk.data(),
-                                                chunk.size(), /*level: fast, still 4-6x here*/ 1);
+                                                chunk.size(), /*level*/ 1);
         if (ZSTD_isError(n)) throw McapWriteError(path, std::string("zstd: ") + ZSTD_getErrorName(n));
         return std::span(compressed).first(n);
       }

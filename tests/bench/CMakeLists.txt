@@ -30,3 +30,10 @@ if(benchmark_FOUND)
   add_executable(bench_process bench_process.cpp)
   target_link_libraries(bench_process PRIVATE twistmocap_core twistmocap_io benchmark::benchmark twistmocap_warnings)
 endif()
+
+# bench_mcap: recording throughput (io::McapWriter + bus::cdr) and compression of an IMU stream.
+if(benchmark_FOUND)
+  add_executable(bench_mcap bench_mcap.cpp)
+  target_link_libraries(bench_mcap PRIVATE twistmocap_core twistmocap_io twistmocap_bus benchmark::benchmark
+                                           twistmocap_warnings)
+endif()
