@@ -101,6 +101,8 @@ std::map<std::string, std::string> read_string_map(mcap::In& in) {
 
 }  // namespace
 
+constexpr std::uint64_t kMaxChunkSize = std::uint64_t{1} << 32;
+
 struct McapReader::Impl {
   std::string path;
   std::unique_ptr<MappedFile> file;
@@ -130,10 +132,17 @@ struct McapReader::Impl {
     const std::string compression = in.str();
     const auto stored = in.bytes(in.u64());
     if (!in.ok()) malformed("Chunk", r.offset);
+    // A corrupt size must not become a huge allocation: chunks are megabytes, never gigabytes.
+    if (size > kMaxChunkSize)
+      throw InputError(path, "chunk at byte " + std::to_string(r.offset) + " claims " + std::to_string(size) +
+                                 " bytes uncompressed (corrupt size)");
     if (compression.empty()) {
       if (stored.size() != size) malformed("Chunk", r.offset);
       records = stored;
     } else if (compression == mcap::kZstd) {
+      const unsigned long long framed = ZSTD_getFrameContentSize(stored.data(), stored.size());
+      if (framed != ZSTD_CONTENTSIZE_UNKNOWN && framed != size)
+        throw InputError(path, "zstd chunk at byte " + std::to_string(r.offset) + " does not decompress to its size");
       buf.resize(static_cast<std::size_t>(size));
       const std::size_t n = ZSTD_decompress(buf.data(), buf.size(), stored.data(), stored.size());
       if (ZSTD_isError(n) || n != size)

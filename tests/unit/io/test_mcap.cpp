@@ -262,6 +262,47 @@ TEST(McapReader, FileCutAtEveryByteGivesAPrefixOfTheMessages) {
   EXPECT_EQ(last_count, written.size());  // a file cut in its summary keeps every message
 }
 
+TEST(McapReader, CorruptBytesGiveAnInputErrorOrAPrefixNeverACrash) {
+  TempDir dir;
+  for (const auto compression : {McapCompression::Zstd, McapCompression::Lz4, McapCompression::None}) {
+    const auto path = dir.file("good.mcap");
+    McapWriterOptions opt;
+    opt.compression = compression;
+    opt.chunk_size = 500;
+    {
+      McapWriter w(path, opt);
+      write_file(w, 30);
+      w.close();
+    }
+    const auto good = file_bytes(path);
+    const auto bad_path = dir.file("bad.mcap");
+    std::uint32_t x = 12345;
+    int refused = 0, read = 0;
+    for (int trial = 0; trial < 400; ++trial) {
+      auto bytes = good;
+      x = x * 1103515245u + 12345u;
+      const std::size_t at = 8 + (x >> 8) % (bytes.size() - 8);
+      if (trial % 2 == 0) {
+        bytes[at] ^= std::byte{static_cast<unsigned char>(1u << (trial / 2 % 8))};
+      } else {  // 8 bytes of garbage: a length or size field gone wild
+        for (std::size_t k = 0; k < 8 && at + k < bytes.size(); ++k) bytes[at + k] = std::byte{0xFF};
+      }
+      write_bytes(bad_path, bytes);
+      try {
+        const McapReader r(bad_path);
+        std::uint64_t n = 0;
+        r.for_each_message([&](const McapMessage&) { ++n; });
+        EXPECT_LE(n, 30u + 1u);
+        ++read;
+      } catch (const InputError&) {
+        ++refused;
+      }
+    }
+    EXPECT_GT(refused, 0);
+    EXPECT_GT(read, 0);  // e.g. a flipped byte in the summary, or in a payload of an unchecked record
+  }
+}
+
 TEST(McapWriter, KilledWriterLeavesEverythingFlushedAndRecoverRestoresIt) {
   TempDir dir;
   const auto path = dir.file("killed.mcap");
