@@ -103,6 +103,7 @@ struct McapWriter::Impl {
   [[noreturn]] void fail(int err) const { throw McapWriteError(path, std::strerror(err)); }
 
   void put(std::span<const std::byte> bytes) {
+    if (!file) throw McapWriteError(path, "write after close");
     if (bytes.empty()) return;
     if (std::fwrite(bytes.data(), 1, bytes.size(), file) != bytes.size()) fail(errno ? errno : EIO);
     offset += bytes.size();

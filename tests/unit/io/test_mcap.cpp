@@ -180,6 +180,8 @@ TEST_P(McapRoundTrip, EverythingWrittenIsReadBack) {
     w.close();
     EXPECT_EQ(w.bytes_written(), fs::file_size(path));
     w.close();  // idempotent
+    EXPECT_THROW(w.write_metadata("late", {}), McapWriteError);
+    EXPECT_THROW(w.write_message(0, 0, 0, 0, {}), McapWriteError);
   }
   const McapReader r(path);
   EXPECT_FALSE(r.truncated()) << r.truncation_reason();
