@@ -7,12 +7,15 @@ target_sources(twistmocap_io PRIVATE body_model_yaml.cpp sensor_map_yaml.cpp ros
 target_sources(twistmocap_io PRIVATE csv.cpp sensor_streams_csv.cpp skeleton_csv.cpp recording_meta.cpp)
 target_sources(twistmocap_io PRIVATE bvh.cpp)
 target_sources(twistmocap_io PRIVATE urdf.cpp)
-# MCAP recordings (`record`): chunks compressed with Debian's libzstd-dev / liblz4-dev.
-find_package(PkgConfig REQUIRED)
-pkg_check_modules(ZSTD REQUIRED IMPORTED_TARGET libzstd)
-pkg_check_modules(LZ4 REQUIRED IMPORTED_TARGET liblz4)
+# MCAP recordings (`record`): chunks compressed with Debian's libzstd-dev / liblz4-dev. Linked
+# by name (system libraries): the installed package's static twistmocap::io then needs no
+# imported target of ours in its users' projects.
+find_path(TWISTMOCAP_ZSTD_INCLUDE zstd.h REQUIRED)
+find_path(TWISTMOCAP_LZ4_INCLUDE lz4frame.h REQUIRED)
+find_library(TWISTMOCAP_ZSTD_LIBRARY zstd REQUIRED)
+find_library(TWISTMOCAP_LZ4_LIBRARY lz4 REQUIRED)
 target_sources(twistmocap_io PRIVATE mcap_format.cpp mcap_writer.cpp mcap_reader.cpp mcap_recover.cpp)
-target_link_libraries(twistmocap_io PRIVATE PkgConfig::ZSTD PkgConfig::LZ4)
+target_link_libraries(twistmocap_io PRIVATE zstd lz4)
 
 # twistmocap_hdf5: BROAD trials in HDF5 (C API). Its own target so that only its users link HDF5.
 find_package(HDF5 REQUIRED COMPONENTS C)
