@@ -48,6 +48,15 @@ std::string_view compression_name(McapCompression c) {
   return "";
 }
 
+void put_string_map(mcap::Out& o, const std::map<std::string, std::string>& map) {
+  const auto m = o.begin_block();
+  for (const auto& [k, v] : map) {
+    o.str(k);
+    o.str(v);
+  }
+  o.end_block(m);
+}
+
 void put_schema(mcap::Out& o, std::uint16_t id, const McapSchema& s) {
   const auto r = o.begin_record(Op::Schema);
   o.u16(id);
@@ -63,12 +72,7 @@ void put_channel(mcap::Out& o, std::uint16_t id, const McapChannel& c) {
   o.u16(c.schema_id);
   o.str(c.topic);
   o.str(c.message_encoding);
-  const auto m = o.begin_block();
-  for (const auto& [k, v] : c.metadata) {
-    o.str(k);
-    o.str(v);
-  }
-  o.end_block(m);
+  put_string_map(o, c.metadata);
   o.end_record(r);
 }
 
@@ -370,12 +374,7 @@ void McapWriter::write_metadata(const std::string& name, const std::map<std::str
   mcap::Out o(d.out);
   const auto r = o.begin_record(Op::Metadata);
   o.str(name);
-  const auto m = o.begin_block();
-  for (const auto& [k, v] : values) {
-    o.str(k);
-    o.str(v);
-  }
-  o.end_block(m);
+  put_string_map(o, values);
   o.end_record(r);
   d.metadata_indexes.push_back({d.offset, o.size(), name});
   d.put(d.out);
