@@ -9,6 +9,15 @@ target_sources(twistmocap_io PRIVATE bvh.cpp)
 target_sources(twistmocap_io PRIVATE urdf.cpp)
 target_sources(twistmocap_io PRIVATE opensim_coordinates.cpp opensim_mot.cpp opensense_sto.cpp bvh_writer.cpp range_of_motion_table.cpp)
 target_sources(twistmocap_io PRIVATE vendor_imu.cpp vendor_map_yaml.cpp)
+# MCAP recordings (`record`): chunks compressed with Debian's libzstd-dev / liblz4-dev. Linked
+# by name (system libraries): the installed package's static twistmocap::io then needs no
+# imported target of ours in its users' projects.
+find_path(TWISTMOCAP_ZSTD_INCLUDE zstd.h REQUIRED)
+find_path(TWISTMOCAP_LZ4_INCLUDE lz4frame.h REQUIRED)
+find_library(TWISTMOCAP_ZSTD_LIBRARY zstd REQUIRED)
+find_library(TWISTMOCAP_LZ4_LIBRARY lz4 REQUIRED)
+target_sources(twistmocap_io PRIVATE mcap_format.cpp mcap_writer.cpp mcap_reader.cpp mcap_recover.cpp)
+target_link_libraries(twistmocap_io PRIVATE zstd lz4)
 
 # twistmocap_hdf5: BROAD trials in HDF5 (C API). Its own target so that only its users link HDF5.
 find_package(HDF5 REQUIRED COMPONENTS C)

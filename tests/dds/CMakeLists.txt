@@ -31,6 +31,8 @@ endfunction()
 
 twistmocap_unit_test(bus_options_test SOURCES bus_options_test.cpp LIBS twistmocap_bus)
 twistmocap_unit_test(ros2_names_test SOURCES ros2_names_test.cpp LIBS twistmocap_bus)
+# The vendor-free CDR codec (bus/cdr.hpp) of what MCAP recordings hold.
+twistmocap_unit_test(cdr_test SOURCES cdr_test.cpp LIBS twistmocap_bus)
 
 twistmocap_dds_test(dds_same_vendor_test DOMAIN 101 LABELS dds
   SOURCES pubsub_test.cpp DEFINITIONS TWISTMOCAP_CROSS_VENDOR=0)
@@ -50,3 +52,6 @@ twistmocap_dds_test(dds_ros2_wire_test DOMAIN 105 LABELS "dds;cross_vendor;ros2"
 find_package(CycloneDDS REQUIRED)
 twistmocap_dds_test(dds_ros2_discovery_test DOMAIN 106 LABELS "dds;cross_vendor;ros2" SOURCES ros2_discovery_test.cpp)
 target_link_libraries(dds_ros2_discovery_test PRIVATE CycloneDDS::ddsc)
+# bus::cdr byte for byte against what both vendors' writers put on the wire (raw Cyclone reader).
+twistmocap_dds_test(dds_cdr_wire_test DOMAIN 232 LABELS "dds;cross_vendor" SOURCES cdr_wire_test.cpp)
+target_link_libraries(dds_cdr_wire_test PRIVATE twistmocap_idl_cyclone CycloneDDS::ddsc)

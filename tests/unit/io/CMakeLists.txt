@@ -28,3 +28,4 @@ twistmocap_unit_test(test_range_of_motion_table SOURCES test_range_of_motion_tab
 # Vendor IMU exports (Xsens MT/DOT, APDM, OpenSense) and the vendor map, on the samples in tests/data/imu.
 twistmocap_unit_test(test_vendor_imu SOURCES test_vendor_imu.cpp LIBS twistmocap_io)
 twistmocap_unit_test(test_vendor_map_yaml SOURCES test_vendor_map_yaml.cpp LIBS twistmocap_io)
+twistmocap_unit_test(test_mcap SOURCES test_mcap.cpp LIBS twistmocap_io)
