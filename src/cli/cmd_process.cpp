@@ -21,6 +21,7 @@
 
 #include "cli_enums.hpp"
 #include "commands.hpp"
+#include "exports.hpp"
 #include "subject_options.hpp"
 #include "twistmocap/core/kinematics/anthropometry.hpp"
 #include "twistmocap/core/lie/units.hpp"
@@ -58,6 +59,7 @@ struct ProcessOptions {
   bool no_still_gyro_bias = false;     ///< 6D without re-zeroing the gyro at still phases
   bool no_acc_bias = false;
   bool quiet = false;
+  ExportOptions exports;               ///< .mot, .sto, BVH, range of motion from the same frames
   // One-pose calibration and vendor files (vendor_options).
   bool one_pose = false;               ///< one still N-pose; facing from --heading-from or --facing-deg
   bool two_pose = false;               ///< vendor files: N-pose then T-pose instead
@@ -245,9 +247,11 @@ int run_and_write(const ProcessOptions& o, const BodyModel& model, const SensorM
   std::string csv = io::skeleton_csv_header();
   csv += '\n';
   std::size_t frames = 0;
-  const FrameSink sink = [&csv, &frames](const SkeletonFrame& f, bool calibration_phase) {
+  std::vector<SkeletonFrame> kept;  // only when exports are asked for (they need every frame)
+  const FrameSink sink = [&](const SkeletonFrame& f, bool calibration_phase) {
     ++frames;
     io::append_skeleton_csv_row(csv, f, calibration_phase);
+    if (o.exports.any()) kept.push_back(f);
   };
   OfflineResult r;
   try {
@@ -268,11 +272,15 @@ int run_and_write(const ProcessOptions& o, const BodyModel& model, const SensorM
   for (const auto& p : r.calibration.problems) fmt::print(stderr, "process: calibration: {}\n", p);
 
   io::write_text_file(o.out, csv);
-  if (!o.quiet)
+  const std::vector<std::string> exported =
+      o.exports.any() ? write_exports(o.exports, model, kept, r.calibration_end_ns) : std::vector<std::string>{};
+  if (!o.quiet) {
     fmt::print("processed {} frames ({} input{}), calibration {} at t = {:.3f} s, facing {:.1f} deg -> {}\n", frames,
                use_raw ? "raw" : "quaternion", use_raw ? fmt::format(", filter {}{}", name(o.filter), o.six_d ? " 6D" : "") : "",
                r.calibration.ok ? "ok" : "with problems", static_cast<double>(r.calibration_end_ns) * 1e-9,
                r.calibration.facing_rad * kDegPerRad, o.out);
+    for (const auto& f : exported) fmt::print("exported {}\n", f);
+  }
   return 0;
 }
 
@@ -410,6 +418,7 @@ void register_process(CLI::App& app, int& exit_code) {
                 "raw input: do not estimate and subtract the accelerometer bias from the calibration poses");
   add_vendor_options(*cmd, *opt);
   cmd->add_flag("--quiet,-q", opt->quiet, "no summary line and no progress");
+  add_export_options(*cmd, opt->exports);
   cmd->callback([opt, &exit_code]() { exit_code = run_process(*opt); });
 }
 

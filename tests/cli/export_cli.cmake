@@ -125,6 +125,25 @@ foreach(i 27 36)  # left_knee, right_knee flexion (joint index 9 and 12, × 3)
   endif()
 endforeach()
 
+# `process --mot --rom-json` writes from its own frames what `export` writes from its CSV: the same
+# range of motion (exactly: the CSV round trip keeps every double) and the same .mot rows and columns
+# (values differ by ~1e-16 after the CSV quaternions are normalised again).
+run(0 o process ${WORK}/rec --out ${WORK}/est2.csv --mot ${WORK}/est2.mot --rom-json ${WORK}/est2_rom.json)
+expect_in("${o}" "exported ${WORK}/est2.mot")
+file(READ ${WORK}/est_rom.json ta)
+file(READ ${WORK}/est2_rom.json tb)
+if(NOT ta STREQUAL tb)
+  message(FATAL_ERROR "process --rom-json: est2_rom.json differs from export's est_rom.json")
+endif()
+file(STRINGS ${WORK}/est2.mot est2_mot)
+list(LENGTH est_mot n1)
+list(LENGTH est2_mot n2)
+list(GET est2_mot ${labels_at} est2_labels)
+string(REPLACE "\t" ";" est2_labels "${est2_labels}")
+if(NOT n1 EQUAL n2 OR NOT est2_labels STREQUAL labels)
+  message(FATAL_ERROR "process --mot: ${n2} lines (export: ${n1}), columns ${est2_labels}")
+endif()
+
 # Bad usage and bad input: exit 2, one line naming the problem, no file written.
 run(2 o export ${csv})
 expect_in("${o}" "nothing to write")
