@@ -2,8 +2,11 @@
 # Never includes a vendor header: nodes receive a bus::Participant&.
 add_library(twistmocap_nodes STATIC stream_stats.cpp imu_node.cpp fusion_node.cpp fusion_messages.cpp imu_sources.cpp echo_node.cpp
   ros2_imu_messages.cpp ros2_imu_input.cpp
-  ros2_messages.cpp ros2_bridge.cpp ros2_bridge_node.cpp)
+  ros2_messages.cpp ros2_bridge.cpp ros2_bridge_node.cpp
+  session.cpp recorder_node.cpp session_replay_node.cpp)
 target_include_directories(twistmocap_nodes PUBLIC ${PROJECT_SOURCE_DIR}/include)
 target_link_libraries(twistmocap_nodes
   PUBLIC twistmocap_bus twistmocap_core twistmocap_io Threads::Threads
   PRIVATE twistmocap_warnings)
+# The version a session file records (nodes/session.hpp).
+set_source_files_properties(session.cpp PROPERTIES COMPILE_DEFINITIONS TWISTMOCAP_VERSION="${PROJECT_VERSION}")
