@@ -5,7 +5,8 @@
 //   twistmocap echo     (the live terminal view)
 // and, in this process, a recorder of the skeleton stream. At the end it prints the accuracy
 // of every joint angle against the simulated truth (the paper's Table I form) and a latency
-// summary (IMU sample written → skeleton received).
+// summary (IMU sample written → skeleton received). With --record the same process also records
+// every topic to a session file (nodes/recorder_node.hpp).
 
 #include <unistd.h>
 
@@ -33,8 +34,10 @@
 #include "twistmocap/core/angles/inter_segment_angles.hpp"
 #include "twistmocap/core/angles/joint_angles.hpp"
 #include "twistmocap/core/metrics/accuracy.hpp"
+#include "twistmocap/core/body/sensor_map.hpp"
 #include "twistmocap/core/sim/protocols.hpp"
 #include "twistmocap/nodes/clock.hpp"
+#include "twistmocap/nodes/recorder_node.hpp"
 #include "twistmocap/nodes/stream_stats.hpp"
 
 namespace twistmocap::cli {
@@ -42,6 +45,7 @@ namespace {
 
 using namespace std::chrono_literals;
 constexpr std::int64_t kFramePeriodNs = 25'000'000;  // 40 Hz
+constexpr double kDemoHeightM = 1.75;                 // the fusion's default body (subject_options.hpp)
 
 struct DemoOptions {
   std::string motion = "full_body";
@@ -56,6 +60,7 @@ struct DemoOptions {
   std::string interface_address;
   bool quiet = false;
   double min_range_deg = 10.0;
+  std::string record;  ///< --record: the session file (empty: none)
 };
 
 struct Recorded {
@@ -205,6 +210,28 @@ int run_demo(const DemoOptions& o) {
     });
   };
   auto reader = participant->make_reader<bus::Skeleton>(ro);
+  // --record: every topic into a session file, on this process's participant (ready before the
+  // IMU process starts; docs/recording.md).
+  std::unique_ptr<nodes::RecorderNode> recorder;
+  if (!o.record.empty()) {
+    nodes::RecorderNodeParams rp;
+    rp.path = o.record;
+    rp.ros2 = o.ros2;
+    rp.metadata.subject_ids = {1};
+    rp.metadata.height_m = kDemoHeightM;
+    rp.metadata.body_model_yaml = nodes::body_model_yaml(kDemoHeightM);
+    rp.metadata.sensor_map_yaml = nodes::sensor_map_yaml(default_sensor_map());
+    rp.metadata.trials = {o.motion};
+    rp.metadata.notes = fmt::format("twistmocap demo: motion {}, {} input, noise {}, {} placement, seed {}", o.motion,
+                                    source, o.noise, placement, o.seed);
+    try {
+      recorder = std::make_unique<nodes::RecorderNode>(*participant, rp);
+    } catch (const io::McapWriteError& e) {
+      fmt::print(stderr, "twistmocap demo: cannot write {}: {}\n", e.path(), e.what());
+      return 1;
+    }
+    recorder->start();
+  }
 
   const std::string log_dir = "/tmp/twistmocap-demo-" + std::to_string(::getpid());
   std::filesystem::create_directories(log_dir);
@@ -244,6 +271,16 @@ int run_demo(const DemoOptions& o) {
   imu.stop();
   echo.stop();
   fusion.stop();
+  if (recorder) {
+    recorder->stop();
+    recorder->join();
+    fmt::print("\n== Recorded to {} ==\n{}", o.record, nodes::format_counters(recorder->counters()));
+    if (!recorder->error().empty()) {
+      fmt::print(stderr, "twistmocap demo: recording failed: {}\n", recorder->error());
+      return 1;
+    }
+    recorder.reset();
+  }
   reader.reset();
   participant.reset();
   if (imu_rc && *imu_rc != 0) {
@@ -293,6 +330,8 @@ void register_demo(CLI::App& app, int& exit_code) {
              kDiscoveryNames, bus::name(o->discovery));
   sub->add_option("--interface", o->interface_address, "IPv4 address of the interface (subnet discovery)");
   sub->add_flag("--quiet", o->quiet, "No live view, only the final tables");
+  sub->add_option("--record", o->record,
+                  "Also record every topic of the run to this session file (.mcap, docs/recording.md)");
   sub->callback([o, &exit_code] { exit_code = guarded("demo", [&] { return run_demo(*o); }); });
 }
 

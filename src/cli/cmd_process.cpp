@@ -17,6 +17,7 @@
 
 #include "cli_enums.hpp"
 #include "commands.hpp"
+#include "session_input.hpp"  // process SESSION.mcap (owner: record helper)
 #include "subject_options.hpp"
 #include "twistmocap/core/kinematics/anthropometry.hpp"
 #include "twistmocap/core/lie/units.hpp"
@@ -52,6 +53,7 @@ struct ProcessOptions {
   bool no_still_gyro_bias = false;     ///< 6D without re-zeroing the gyro at still phases
   bool no_acc_bias = false;
   bool quiet = false;
+  SessionProcessOptions session;  ///< SESSION.mcap input (session_input.hpp)
 };
 
 // The pipeline's parameters from the options (the filter choice, 6D, the frame rate).
@@ -122,6 +124,10 @@ Inputs resolve(const ProcessOptions& o) {
 }
 
 int run_process(const ProcessOptions& o) {
+  // A recorded session (twistmocap record): session_input.hpp does the rest.
+  if (o.inputs.size() == 1 && is_session_file(o.inputs[0]))
+    return run_process_session(o.inputs[0], o.out, o.subject, pipeline_params(o), o.input == InputStream::Raw,
+                               o.session, o.quiet);
   const Inputs in = resolve(o);
   bool use_raw = false;
   switch (o.input) {
@@ -237,6 +243,7 @@ void register_process(CLI::App& app, int& exit_code) {
   cmd->add_flag("--no-acc-bias", opt->no_acc_bias,
                 "raw input: do not estimate and subtract the accelerometer bias from the calibration poses");
   cmd->add_flag("--quiet,-q", opt->quiet, "no summary line and no progress");
+  add_session_process_options(*cmd, opt->session);
   cmd->callback([opt, &exit_code]() { exit_code = run_process(*opt); });
 }
 

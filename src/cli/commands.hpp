@@ -20,5 +20,8 @@ void register_bench(CLI::App& app, int& exit_code);
 void register_command(CLI::App& app, int& exit_code);
 void register_urdf(CLI::App& app, int& exit_code);
 void register_ros2_bridge(CLI::App& app, int& exit_code);
+void register_record(CLI::App& app, int& exit_code);
+void register_replay(CLI::App& app, int& exit_code);
+void register_recover(CLI::App& app, int& exit_code);
 
 }  // namespace twistmocap::cli

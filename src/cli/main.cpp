@@ -25,6 +25,9 @@ int main(int argc, char** argv) {
   twistmocap::cli::register_command(app, exit_code);
   twistmocap::cli::register_urdf(app, exit_code);
   twistmocap::cli::register_ros2_bridge(app, exit_code);
+  twistmocap::cli::register_record(app, exit_code);
+  twistmocap::cli::register_replay(app, exit_code);
+  twistmocap::cli::register_recover(app, exit_code);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

@@ -22,6 +22,22 @@ namespace twistmocap::nodes {
 
 std::string_view twistmocap_version() { return TWISTMOCAP_VERSION; }
 
+std::string sensor_map_yaml(const SensorMap& map) {
+  std::string y = "# sensor map (docs/body-model.md)\nversion: 1\nsensors:\n";
+  for (std::size_t s = 0; s < kSegmentCount; ++s)
+    if (auto id = map.sensor_on(static_cast<SegmentId>(s)))
+      y += "  " + std::to_string(*id) + ": " + std::string(kSegmentNames[s]) + "\n";
+  return y;
+}
+
+std::string body_model_yaml(double height_m, const std::string& subject) {
+  std::string h;
+  io::append_number(h, height_m);
+  std::string y = "# body model scaled from the height (docs/body-model.md)\nversion: 1\n";
+  if (!subject.empty()) y += "subject: \"" + subject + "\"\n";
+  return y + "height_m: " + h + "\n";
+}
+
 std::string session_topic(std::string_view dds_topic) {
   if (dds_topic.starts_with("rt/")) dds_topic.remove_prefix(2);  // keep the '/'
   else if (!dds_topic.starts_with('/')) return "/" + std::string(dds_topic);

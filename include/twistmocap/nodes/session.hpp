@@ -29,6 +29,7 @@
 #include "twistmocap/bus/messages.hpp"
 #include "twistmocap/bus/qos.hpp"
 #include "twistmocap/bus/ros2_messages.hpp"
+#include "twistmocap/core/body/sensor_map.hpp"
 #include "twistmocap/io/mcap_writer.hpp"
 
 namespace twistmocap::nodes {
@@ -71,6 +72,11 @@ struct SessionMetadata {
 
 /// The version this build writes ("0.1.0").
 std::string_view twistmocap_version();
+
+/// Sensor-map YAML of a map (docs/body-model.md), for the metadata when no file was given.
+std::string sensor_map_yaml(const SensorMap& map);
+/// The smallest body-model YAML: a model scaled from the height (make_body_model).
+std::string body_model_yaml(double height_m, const std::string& subject = {});
 
 /// A session file being written: channels made on first use per (type, DDS topic), messages
 /// encoded with bus::cdr. Not thread-safe (the recorder's writer thread owns it).
