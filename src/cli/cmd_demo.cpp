@@ -227,7 +227,7 @@ int run_demo(const DemoOptions& o) {
     try {
       recorder = std::make_unique<nodes::RecorderNode>(*participant, rp);
     } catch (const io::McapWriteError& e) {
-      fmt::print(stderr, "twistmocap demo: cannot write {}: {}\n", e.path(), e.what());
+      fmt::print(stderr, "twistmocap demo: cannot write {}\n", e.what());
       return 1;
     }
     recorder->start();

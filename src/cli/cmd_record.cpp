@@ -69,7 +69,7 @@ int run_record(const RecordOptions& o) {
   try {
     node = std::make_unique<nodes::RecorderNode>(*participant, p);
   } catch (const io::McapWriteError& e) {
-    fmt::print(stderr, "twistmocap record: cannot write {}: {}\n", e.path(), e.what());
+    fmt::print(stderr, "twistmocap record: cannot write {}\n", e.what());
     return 1;
   }
   signals.set([&node] { node->stop(); });
@@ -85,8 +85,8 @@ int run_record(const RecordOptions& o) {
   if (!o.quiet || !error.empty()) fmt::print("twistmocap record: {}\n{}", o.out, nodes::format_counters(c));
   std::fflush(stdout);
   if (!error.empty()) {
-    fmt::print(stderr, "twistmocap record: writing {} failed: {} (the file is readable up to the last flush; "
-                       "`twistmocap recover` completes it)\n", o.out, error);
+    fmt::print(stderr, "twistmocap record: write failed: {} (the file is readable up to the last flush; "
+                       "`twistmocap recover` completes it)\n", error);
     return 1;
   }
   return 0;

@@ -32,7 +32,7 @@ int run_recover(const RecoverOptions& o) {
   try {
     kept = io::recover_mcap(o.in, o.out);
   } catch (const io::McapWriteError& e) {
-    fmt::print(stderr, "twistmocap recover: cannot write {}: {}\n", e.path(), e.what());
+    fmt::print(stderr, "twistmocap recover: cannot write {}\n", e.what());
     return 1;
   }
   if (!o.quiet)

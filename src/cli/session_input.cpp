@@ -167,6 +167,14 @@ std::size_t solve_recorded(const BodyModel& model, const SensorMap& map, const C
 
 namespace {
 
+/// The earliest sensor stamp of the session's streams (the offline pipeline's time origin).
+std::int64_t first_stamp(const SessionInput& in) {
+  std::int64_t t = std::numeric_limits<std::int64_t>::max();
+  for (const auto& q : in.quaternions)
+    if (!q.t_ns.empty()) t = std::min(t, q.t_ns.front());
+  return t == std::numeric_limits<std::int64_t>::max() ? 0 : t;
+}
+
 bool fully_valid(const bus::Skeleton& k) {
   if (!k.calibrated || k.oldest_sensor_stamp_ns < k.frame_stamp_ns) return false;
   for (const auto& s : k.segments)
@@ -295,9 +303,9 @@ int run_process_session(const std::string& path, const std::string& out, const S
   }
   io::write_text_file(out, csv);
   if (!quiet)
-    fmt::print("processed {} frames of subject {} ({} input), calibration {} at t = {:.3f} s -> {}\n", frames,
+    fmt::print("processed {} frames of subject {} ({} input), calibration {} at {:.3f} s into the session -> {}\n", frames,
                in.subject_id, use_raw ? "raw" : "quaternion", r.calibration.ok ? "ok" : "with problems",
-               static_cast<double>(r.calibration_end_ns) * 1e-9, out);
+               static_cast<double>(r.calibration_end_ns - first_stamp(in)) * 1e-9, out);
   return 0;
 }
 

@@ -250,11 +250,7 @@ RecorderNode::RecorderNode(bus::Participant& participant, RecorderNodeParams par
   impl_ = std::make_unique<Impl>(participant, std::move(params), std::move(clock));
   Impl& I = *impl_;
   I.topics.reserve(1024);  // callbacks index it while the loop adds per-subject ROS topics
-  I.flush();               // the metadata on disk now: a full disk fails here, before any reader
-  {
-    std::lock_guard lock(I.mutex);
-    if (!I.error.empty()) throw io::McapWriteError(I.params.path, I.error);
-  }
+  I.writer.flush();        // the metadata on disk now: a full disk throws here, before any reader
   const RecorderNodeParams& p = I.params;
   // Latched topics first: what is in force is recorded before the streams that depend on it.
   I.subscribe<bus::Calibration>(p.calibration_topic, bus::QosProfile::CalibrationLatched);

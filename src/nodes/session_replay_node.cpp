@@ -19,6 +19,7 @@ struct SessionReplayNode::Impl {
   SessionReplayParams params;
   Clock clock;
   std::vector<bus::ImuSample> samples;
+  bool by_publish = true;  ///< every sample has a publish stamp: play at those
   std::map<std::uint64_t, std::uint64_t> sequence_span;  ///< per (subject, sensor): max − min + 1
   std::unique_ptr<bus::Writer<bus::ImuSample>> writer;
   mutable std::mutex mutex;
@@ -48,8 +49,11 @@ SessionReplayNode::SessionReplayNode(bus::Participant& participant, std::vector<
   Impl& I = *impl_;
   I.params = std::move(params);
   I.clock = std::move(clock);
-  std::stable_sort(samples.begin(), samples.end(), [](const bus::ImuSample& a, const bus::ImuSample& b) {
-    return std::tie(a.sensor_stamp_ns, a.subject_id, a.sensor_id) < std::tie(b.sensor_stamp_ns, b.subject_id, b.sensor_id);
+  I.by_publish = std::all_of(samples.begin(), samples.end(), [](const bus::ImuSample& s) { return s.publish_stamp_ns > 0; });
+  std::stable_sort(samples.begin(), samples.end(), [&I](const bus::ImuSample& a, const bus::ImuSample& b) {
+    const auto ta = I.by_publish ? a.publish_stamp_ns : a.sensor_stamp_ns;
+    const auto tb = I.by_publish ? b.publish_stamp_ns : b.sensor_stamp_ns;
+    return std::tie(ta, a.sensor_stamp_ns, a.subject_id, a.sensor_id) < std::tie(tb, b.sensor_stamp_ns, b.subject_id, b.sensor_id);
   });
   std::map<std::uint64_t, std::pair<std::uint64_t, std::uint64_t>> range;
   for (const auto& s : samples) {
@@ -70,7 +74,9 @@ SessionReplayNode::~SessionReplayNode() {
 }
 
 double SessionReplayNode::duration_s() const {
-  return static_cast<double>(impl_->samples.back().sensor_stamp_ns - impl_->samples.front().sensor_stamp_ns) * 1e-9;
+  const auto& v = impl_->samples;
+  return static_cast<double>(impl_->by_publish ? v.back().publish_stamp_ns - v.front().publish_stamp_ns
+                                               : v.back().sensor_stamp_ns - v.front().sensor_stamp_ns) * 1e-9;
 }
 
 void SessionReplayNode::start() {
@@ -108,12 +114,16 @@ void SessionReplayNode::run() {
       if (I.stop) return;
     }
   }
-  const std::int64_t first = I.samples.front().sensor_stamp_ns;
-  const std::int64_t span = I.samples.back().sensor_stamp_ns - first;
+  // The schedule: each sample's recorded publish stamp (its original timing, jitter included);
+  // its sensor stamp when the recording has none.
+  const auto when = [&I](const bus::ImuSample& s) { return I.by_publish ? s.publish_stamp_ns : s.sensor_stamp_ns; };
+  const std::int64_t first = when(I.samples.front());
+  const std::int64_t span = when(I.samples.back()) - first;
   const std::int64_t pass_ns = ceil_seconds(span) + kSecondNs;  // stamp advance per pass (recording time)
-  const std::int64_t start_wall = I.clock() + static_cast<std::int64_t>(p.lead_s * 1e9);
-  // Shifted: the first stamp moves to start_wall, rounded up to a whole second ahead of it.
-  const std::int64_t shift = ceil_seconds(start_wall - first);
+  // Start after the lead time, a whole number of seconds after the recording's start: at speed 1
+  // every stamp then moves by that number of seconds and keeps its phase on the frame grid.
+  const std::int64_t shift = ceil_seconds(I.clock() + static_cast<std::int64_t>(p.lead_s * 1e9) - first);
+  const std::int64_t start_wall = first + shift;
   std::int64_t pass_start_wall = start_wall;
   for (std::uint64_t pass = 0;; ++pass) {
     std::uint64_t published = 0, failures = 0;
@@ -126,8 +136,8 @@ void SessionReplayNode::run() {
     };
     const auto passes = static_cast<std::int64_t>(pass);
     for (const bus::ImuSample& rec : I.samples) {
-      const std::int64_t rel = rec.sensor_stamp_ns - first;  // recording time since the first sample
-      const std::int64_t due = pass_start_wall + static_cast<std::int64_t>(std::llround(static_cast<double>(rel) / p.speed));
+      const std::int64_t due =
+          pass_start_wall + static_cast<std::int64_t>(std::llround(static_cast<double>(when(rec) - first) / p.speed));
       if (!I.wait_until_ns(due)) {
         add_counts(false);
         return;
@@ -136,8 +146,8 @@ void SessionReplayNode::run() {
       if (p.stamps == StampMode::Recorded) s.sensor_stamp_ns = rec.sensor_stamp_ns + passes * pass_ns;
       else if (p.speed == 1.0) s.sensor_stamp_ns = rec.sensor_stamp_ns + shift + passes * pass_ns;
       else
-        s.sensor_stamp_ns =
-            first + shift + static_cast<std::int64_t>(std::llround(static_cast<double>(rel + passes * pass_ns) / p.speed));
+        s.sensor_stamp_ns = start_wall + static_cast<std::int64_t>(std::llround(
+                                             static_cast<double>(rec.sensor_stamp_ns - first + passes * pass_ns) / p.speed));
       s.sequence_number = rec.sequence_number + pass * I.sequence_span[Impl::key(rec)];
       s.publish_stamp_ns = I.clock();
       if (I.writer->write(s)) ++published;

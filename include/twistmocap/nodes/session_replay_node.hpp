@@ -1,17 +1,19 @@
 #pragma once
 // Replaying a session's IMU samples on the bus (`twistmocap replay`, docs/recording.md): every
-// recorded ImuSample is written again on twistmocap/imu at its original timing (its sensor stamp
-// relative to the first, divided by `speed`), with a fresh publish stamp and its recorded
-// sequence number, quaternion, flags and raw fields, so a live fusion re-runs on them.
+// recorded ImuSample is written again on twistmocap/imu at its original timing — its recorded
+// publish stamp relative to the first one, divided by `speed` (its sensor stamp when the
+// recording has no publish stamps) — with a fresh publish stamp and its recorded sequence
+// number, quaternion, flags and raw fields, so a live fusion re-runs on them.
 //
 // Sensor stamps: a live fusion releases a frame when every sensor has reported at or after its
 // time OR its bounded wait (20 ms) on the fusion's own clock has run out, and rejects stamps
 // more than 200 ms ahead of that clock (frame_assembler.hpp). Stamps from an hour ago would
-// have every frame released incomplete at the first sample, so by default the stamps are moved
-// to now by a whole number of seconds (the 40 Hz grid and every sample's phase on it stay as
-// recorded: at speed 1 the fusion sees the same sample timing); at speed ≠ 1 they are scaled
-// about the first one. StampMode::Recorded publishes them unchanged (for receivers that do not
-// judge stamps, e.g. another recorder).
+// have every frame released incomplete at its first sample, so by default (StampMode::Shifted)
+// the playback starts a whole number of seconds after the recording did and, at speed 1, every
+// sensor stamp moves by exactly that: each sample keeps its phase on the 40 Hz grid and its
+// delay to its publication, so the fusion sees the recorded timing. At speed ≠ 1 the stamps are
+// scaled about the start (the grid phases change). StampMode::Recorded publishes them unchanged
+// (for receivers that do not judge stamps, e.g. another recorder).
 //
 // Loop: each pass adds the recording's span (rounded up to whole seconds, + 1 s) to the stamps
 // and the sensor's sequence-number span to the sequence numbers, so receivers see one stream
