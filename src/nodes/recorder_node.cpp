@@ -150,6 +150,10 @@ struct RecorderNode::Impl {
   }
 
   void subscribe_ros_subject(std::uint32_t subject) {
+    {
+      std::lock_guard lock(mutex);
+      if (!ros_subjects.insert(subject).second) return;  // one pair of readers per subject
+    }
     const std::string ns = subject_namespace(params.ros2_namespace_pattern, subject);
     try {
       subscribe<bus::ros2::JointState>(bus::ros2_dds_topic(bus::ros2_join(ns, "joint_states")),
@@ -159,7 +163,6 @@ struct RecorderNode::Impl {
     } catch (const std::exception& e) {
       std::fprintf(stderr, "recorder: no ROS 2 readers for subject %u (%s): %s\n", subject, ns.c_str(), e.what());
     }
-    ros_subjects.insert(subject);
   }
 
   /// Writes a batch; false on a write error (kept in `error`).
