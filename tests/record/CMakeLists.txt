@@ -4,8 +4,11 @@
 # (@mcap/core): skipped (77) without node / the npm packages (.ci/install-npm.sh).
 set(_record_env "CYCLONEDDS_URI=;TWISTMOCAP_DDS=;ROS_DOMAIN_ID=")
 # name, imu vendor, fusion vendor, recorder vendor, first domain (each run uses it and the next two)
-foreach(case "fastdds\;fastdds\;fastdds\;fastdds\;190\;--ros2" "cyclone\;cyclone\;cyclone\;cyclone\;193\;--ros2"
-             "cross_vendor\;fastdds\;cyclone\;fastdds\;196\;")
+set(_record_runs
+  "fastdds\;fastdds\;fastdds\;fastdds\;190\;--ros2"
+  "cyclone\;cyclone\;cyclone\;cyclone\;193\;--ros2"
+  "cross_vendor\;fastdds\;cyclone\;fastdds\;196\;-")
+foreach(case IN LISTS _record_runs)
   list(GET case 0 name)
   list(GET case 1 vi)
   list(GET case 2 vf)

@@ -23,7 +23,7 @@ cleanup() { for p in "${pids[@]}"; do kill -KILL "$p" 2>/dev/null; done; wait 2>
 trap cleanup EXIT
 fail() { echo "FAIL: $*"; for f in "$W"/*.log; do echo "--- $f"; tail -20 "$f"; done; exit 1; }
 BUS=(--domain "$D")
-ROS_ARGS=(); [ "$ROS2" = --ros2 ] && ROS_ARGS=(--ros2)
+ROS_ARGS=(); [ "$ROS2" = --ros2 ] && ROS_ARGS=(--ros2)  # "-": no ROS 2
 # Waits (≤ $2 s) until process $1 has exited; its exit status in $rc.
 wait_exit() { local t=0; while kill -0 "$1" 2>/dev/null; do [ $t -ge $(( $2 * 20 )) ] && return 1; sleep 0.05; t=$((t+1)); done; wait "$1"; rc=$?; }
 
@@ -96,4 +96,4 @@ same = {t: c["messages"] for t, c in k["channels"].items()} == {t: c["messages"]
 print("recovered: complete=%s, same messages per channel as the killed file: %s" % (r["complete"], same))
 sys.exit(0 if r["complete"] and same and not r["errors"] else 1)
 PY
-echo "PASS: record ($VI imu, $VF fusion, $VR recorder${ROS2:+, ROS 2}): $imu_n samples and $sk_n skeletons recorded, replayed, processed, killed and recovered"
+echo "PASS: record ($VI imu, $VF fusion, $VR recorder$([ "$ROS2" = --ros2 ] && echo ", ROS 2")): $imu_n samples and $sk_n skeletons recorded, replayed, processed, killed and recovered"
