@@ -63,7 +63,9 @@ kill -TERM "$R"; wait_exit "$R" 20 || fail "recorder 2 did not stop"
 grep -qE "^  subject 1: [1-9][0-9]* skeletons .* 0 samples rejected, calibrated" "$W/fusion2.log" || fail "(b) no calibrated skeletons from the replay"
 sk2=$(sed -n 's/^  subject 1: \([0-9]*\) skeletons.*/\1/p' "$W/fusion2.log")
 node "$SUMMARY" "$W/replayed.mcap" >"$W/replayed.json" || fail "mcap_summary.mjs refused the replayed file"
-python3 "$HERE/check_session.py" "$W/replayed.json" --imu "$imu_n" --skeletons "$sk2" || fail "(b) replayed recording"
+# The replay's first samples may reach neither reader (a writer-side match does not prove the
+# readers have matched the writer, docs/recording.md): at most the published count, no gap.
+python3 "$HERE/check_session.py" "$W/replayed.json" --imu "$imu_n" --skeletons "$sk2" --at-least || fail "(b) replayed recording"
 
 # --- (d) SIGKILL, then recover ------------------------------------------------------------------
 D3=$((D + 2))

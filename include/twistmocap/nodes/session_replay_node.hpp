@@ -44,7 +44,7 @@ struct SessionReplayParams {
   std::size_t wait_for_readers = 0;
   double wait_for_readers_timeout_s = 10.0;
   /// Lead time before the first sample [s]: discovery settles, the fusion is ready.
-  double lead_s = 1.0;
+  double lead_s = 2.0;
   std::string topic_name;  ///< empty: twistmocap/imu
 };
 
