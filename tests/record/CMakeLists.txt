@@ -30,3 +30,5 @@ set_tests_properties(record_demo_cross_vendor PROPERTIES LABELS "dds;cli;mcap;cr
 add_test(NAME record_disk_full COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/disk_full_test.sh $<TARGET_FILE:twistmocap> 189)
 set_tests_properties(record_disk_full PROPERTIES LABELS "dds;cli" TIMEOUT 120
   ENVIRONMENT "${_record_env}" ENVIRONMENT_MODIFICATION "FASTRTPS_DEFAULT_PROFILES_FILE=unset:")
+# The session layout and the recorder node on the in-process fake participant (no DDS).
+twistmocap_unit_test(record_session_unit_test SOURCES session_test.cpp LIBS twistmocap_nodes)
