@@ -209,8 +209,8 @@ struct RecorderNode::Impl {
         c.missing += d.missing;
         c.out_of_order += d.out_of_order;
       }
-      counters.messages_written = writer.messages_written();
-      counters.bytes_written = writer.bytes_written();
+      counters.messages_written = writer.file().messages_written();
+      counters.bytes_written = writer.file().bytes_written();
       counters.lost_reported = lost_events;
     }
     written_cv.notify_all();
@@ -231,14 +231,14 @@ struct RecorderNode::Impl {
 
   bool flush() {
     try {
-      writer.flush();
+      writer.file().flush();
     } catch (const std::exception& ex) {
       set_error(ex.what());
       return false;
     }
     std::lock_guard lock(mutex);
     ++counters.flushes;
-    counters.bytes_written = writer.bytes_written();
+    counters.bytes_written = writer.file().bytes_written();
     return true;
   }
 };
@@ -253,7 +253,7 @@ RecorderNode::RecorderNode(bus::Participant& participant, RecorderNodeParams par
   impl_ = std::make_unique<Impl>(participant, std::move(params), std::move(clock));
   Impl& I = *impl_;
   I.topics.reserve(1024);  // callbacks index it while the loop adds per-subject ROS topics
-  I.writer.flush();        // the metadata on disk now: a full disk throws here, before any reader
+  I.writer.file().flush();        // the metadata on disk now: a full disk throws here, before any reader
   const RecorderNodeParams& p = I.params;
   // Latched topics first: what is in force is recorded before the streams that depend on it.
   I.subscribe<bus::Calibration>(p.calibration_topic, bus::QosProfile::CalibrationLatched);
@@ -330,14 +330,14 @@ void RecorderNode::run() {
   }
   if (ok) ok = I.write(batch);
   try {
-    I.writer.close();
+    I.writer.file().close();
   } catch (const std::exception& ex) {
     I.set_error(ex.what());
   }
   {
     std::lock_guard lock(I.mutex);
     I.closed = true;
-    I.counters.bytes_written = I.writer.bytes_written();
+    I.counters.bytes_written = I.writer.file().bytes_written();
   }
   I.written_cv.notify_all();
 }

@@ -220,11 +220,7 @@ template void SessionWriter::write(const bus::ros2::JointState&, std::string_vie
 template void SessionWriter::write(const bus::ros2::String&, std::string_view, const bus::QosSpec&, std::uint64_t,
                                    std::uint64_t);
 
-void SessionWriter::flush() { impl_->mcap.flush(); }
-void SessionWriter::close() { impl_->mcap.close(); }
-std::uint64_t SessionWriter::messages_written() const { return impl_->mcap.messages_written(); }
-std::uint64_t SessionWriter::bytes_written() const { return impl_->mcap.bytes_written(); }
-const std::string& SessionWriter::path() const { return impl_->mcap.path(); }
+io::McapWriter& SessionWriter::file() { return impl_->mcap; }
 
 // ---------------------------------------------------------------------------------------------
 // Reading.

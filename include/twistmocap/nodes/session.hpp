@@ -94,11 +94,8 @@ class SessionWriter {
   void write(const T& message, std::string_view dds_topic, const bus::QosSpec& qos, std::uint64_t log_time_ns,
              std::uint64_t publish_time_ns);
 
-  void flush();
-  void close();
-  std::uint64_t messages_written() const;
-  std::uint64_t bytes_written() const;
-  const std::string& path() const;
+  /// The file itself: flush(), close(), messages_written(), bytes_written().
+  io::McapWriter& file();
 
  private:
   struct Impl;
