@@ -90,6 +90,7 @@ struct RecorderNode::Impl {
   mutable std::mutex mutex;
   mutable std::condition_variable cv, written_cv;
   std::vector<Topic> topics;  ///< grows under the mutex (callbacks hold an index)
+  std::vector<std::uint64_t> received;  ///< per topic index
   std::vector<Entry> queue;
   std::vector<std::uint32_t> new_subjects;  ///< seen on our topics, ROS readers not made yet
   bool stop = false, closed = false;
@@ -98,6 +99,7 @@ struct RecorderNode::Impl {
   std::uint64_t lost_events = 0;
 
   // --- loop only
+  std::vector<Topic> topic_snapshot;
   std::map<std::size_t, std::map<std::uint64_t, std::uint64_t>> last_sequence;  ///< topic → key → last
 
   Impl(bus::Participant& p, RecorderNodeParams prm, Clock c)
@@ -106,6 +108,7 @@ struct RecorderNode::Impl {
   std::size_t add_topic(const std::string& dds, bus::QosProfile profile) {
     std::lock_guard lock(mutex);
     topics.push_back({dds, bus::qos_spec(profile)});
+    received.push_back(0);
     counters.topics[dds];
     return topics.size() - 1;
   }
@@ -115,7 +118,7 @@ struct RecorderNode::Impl {
       std::lock_guard lock(mutex);
       // The receive stamp under the lock: log times increase in file order.
       queue.push_back({std::move(m), topic, clock()});
-      ++counters.topics[topics[topic].dds].received;
+      ++received[topic];
       counters.queue_high_water = std::max<std::uint64_t>(counters.queue_high_water, queue.size());
     }
     cv.notify_one();
@@ -169,8 +172,14 @@ struct RecorderNode::Impl {
   bool write(std::vector<Entry>& batch) {
     std::map<std::string, RecorderTopicCounters> delta;
     bool ok = true;
+    {
+      // The topics the batch may name, copied once: the lock is never held while writing, so a
+      // callback (on the middleware's receive thread, for Fast DDS) never waits for the file.
+      std::lock_guard lock(mutex);
+      if (topic_snapshot.size() != topics.size()) topic_snapshot.assign(topics.begin(), topics.end());
+    }
     for (const Entry& e : batch) {
-      const Topic& t = topics_at(e.topic);
+      const Topic& t = topic_snapshot[e.topic];
       auto& d = delta[t.dds];
       if (const auto n = numbered(e.message)) {
         auto& last = last_sequence[e.topic];
@@ -218,12 +227,6 @@ struct RecorderNode::Impl {
     return ok;
   }
 
-  const Topic& topics_at(std::size_t i) {
-    std::lock_guard lock(mutex);
-    return topics[i];  // vector may grow later: copy-free access is safe only under the lock, so
-                       // topics are reserved up front (see constructor)
-  }
-
   void set_error(const std::string& what) {
     std::lock_guard lock(mutex);
     if (error.empty()) error = what;
@@ -252,7 +255,6 @@ RecorderNode::RecorderNode(bus::Participant& participant, RecorderNodeParams par
   params.metadata.ros2 = params.ros2;
   impl_ = std::make_unique<Impl>(participant, std::move(params), std::move(clock));
   Impl& I = *impl_;
-  I.topics.reserve(1024);  // callbacks index it while the loop adds per-subject ROS topics
   I.writer.file().flush();        // the metadata on disk now: a full disk throws here, before any reader
   const RecorderNodeParams& p = I.params;
   // Latched topics first: what is in force is recorded before the streams that depend on it.
@@ -349,7 +351,9 @@ bool RecorderNode::wait_written(std::uint64_t count, std::chrono::milliseconds t
 
 RecorderCounters RecorderNode::counters() const {
   std::lock_guard lock(impl_->mutex);
-  return impl_->counters;
+  RecorderCounters c = impl_->counters;
+  for (std::size_t i = 0; i < impl_->topics.size(); ++i) c.topics[impl_->topics[i].dds].received += impl_->received[i];
+  return c;
 }
 
 std::string RecorderNode::error() const {
