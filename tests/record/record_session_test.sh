@@ -10,6 +10,7 @@
 #  (d) a recorder killed with SIGKILL leaves a file our reader and @mcap/core read up to its last
 #      flush (complete=false), and `recover` makes it complete with every message kept.
 # usage: record_session_test.sh <twistmocap> <domain> <imu vendor> <fusion vendor> <recorder vendor> [--ros2]
+# Every step is bounded (timeout 60, waits ≤ 20–30 s): a hang fails with the logs, within ctest's limit.
 # exit 0 pass, 1 fail, 77 skipped (no node / npm packages: .ci/install-npm.sh installs them).
 set -u
 BIN=$1; D=$2; VI=$3; VF=$4; VR=$5; ROS2=${6:-}
@@ -35,19 +36,19 @@ wait_exit() { local t=0; while kill -0 "$1" 2>/dev/null; do [ $t -ge $(( $2 * 20
 # first sample is stamped 3 s ahead (--epoch-ns, as the demo does) — a writer-side match does not
 # mean the best-effort readers have matched the writer yet (docs/dds.md).
 epoch() { echo $(( ($(date +%s%N) / 25000000 + 120) * 25000000 )); }
-"$BIN" imu "${BUS[@]}" --dds "$VI" --motion upper_limb --duration 12 --wait-for-readers 2 --wait-timeout 20 --epoch-ns "$(epoch)" \
+timeout 60 "$BIN" imu "${BUS[@]}" --dds "$VI" --motion upper_limb --duration 12 --wait-for-readers 2 --wait-timeout 20 --epoch-ns "$(epoch)" \
   >"$W/imu.log" 2>&1 || fail "imu exited $?"
 kill -TERM "$F"; wait_exit "$F" 20 || fail "fusion did not stop"
 kill -TERM "$R"; wait_exit "$R" 20 || fail "recorder did not stop on SIGTERM"; [ "$rc" -eq 0 ] || fail "record exited $rc"
 imu_n=$(sed -n 's/^twistmocap imu: \([0-9]*\) samples published.*/\1/p' "$W/imu.log")
 sk_n=$(sed -n 's/^  subject 1: \([0-9]*\) skeletons.*/\1/p' "$W/fusion.log")
 [ -n "$imu_n" ] && [ -n "$sk_n" ] || fail "no publisher counts"
-node "$SUMMARY" "$W/live.mcap" --samples 100000 >"$W/live.json" || fail "mcap_summary.mjs refused the file"
+timeout 60 node "$SUMMARY" "$W/live.mcap" --samples 100000 >"$W/live.json" || fail "mcap_summary.mjs refused the file"
 python3 "$HERE/check_session.py" "$W/live.json" --imu "$imu_n" --skeletons "$sk_n" "${ROS_ARGS[@]}" || fail "(a) live recording"
 grep -q "twistmocap/imu .*sequence gaps 0 (0 missing)" "$W/record.log" || fail "(a) the recorder counted IMU sequence gaps"
 
 # --- (c) process SESSION = live ---------------------------------------------------------------
-"$BIN" process "$W/live.mcap" --out "$W/process.csv" >"$W/process.log" 2>&1 || fail "process exited $?"
+timeout 60 "$BIN" process "$W/live.mcap" --out "$W/process.csv" >"$W/process.log" 2>&1 || fail "process exited $?"
 python3 "$HERE/compare_process.py" "$W/live.json" "$W/process.csv" --tol 1e-9 || fail "(c) process SESSION"
 grep -q "max difference 0 " "$W/process.log" || grep -qE "max difference [0-9.e-]+ \(poses" "$W/process.log" || fail "(c) no self-check line"
 
@@ -55,14 +56,14 @@ grep -q "max difference 0 " "$W/process.log" || grep -qE "max difference [0-9.e-
 D2=$((D + 1))
 "$BIN" fusion --domain "$D2" --dds "$VF" --duration 60 >"$W/fusion2.log" 2>&1 & F=$!; pids+=($F)
 "$BIN" record --domain "$D2" --dds "$VR" --out "$W/replayed.mcap" >"$W/record2.log" 2>&1 & R=$!; pids+=($R)
-"$BIN" replay "$W/live.mcap" --domain "$D2" --dds "$VI" --wait-for-readers 2 --wait-timeout 20 >"$W/replay.log" 2>&1 \
+timeout 60 "$BIN" replay "$W/live.mcap" --domain "$D2" --dds "$VI" --wait-for-readers 2 --wait-timeout 20 >"$W/replay.log" 2>&1 \
   || fail "replay exited $?"
 grep -q "^twistmocap replay: $imu_n samples published" "$W/replay.log" || fail "(b) replay did not publish $imu_n samples"
 kill -TERM "$F"; wait_exit "$F" 20 || fail "fusion 2 did not stop"
 kill -TERM "$R"; wait_exit "$R" 20 || fail "recorder 2 did not stop"
 grep -qE "^  subject 1: [1-9][0-9]* skeletons .* 0 samples rejected, calibrated" "$W/fusion2.log" || fail "(b) no calibrated skeletons from the replay"
 sk2=$(sed -n 's/^  subject 1: \([0-9]*\) skeletons.*/\1/p' "$W/fusion2.log")
-node "$SUMMARY" "$W/replayed.mcap" >"$W/replayed.json" || fail "mcap_summary.mjs refused the replayed file"
+timeout 60 node "$SUMMARY" "$W/replayed.mcap" >"$W/replayed.json" || fail "mcap_summary.mjs refused the replayed file"
 # The replay's first samples may reach neither reader (a writer-side match does not prove the
 # readers have matched the writer, docs/recording.md): at most the published count, no gap.
 python3 "$HERE/check_session.py" "$W/replayed.json" --imu "$imu_n" --skeletons "$sk2" --at-least || fail "(b) replayed recording"
@@ -77,7 +78,7 @@ t=0; until [ "$(stat -c %s "$W/killed.mcap" 2>/dev/null || echo 0)" -gt 150000 ]
   [ $t -ge 600 ] && fail "(d) the recording did not grow"; sleep 0.05; t=$((t+1)); done
 kill -KILL "$R"; wait "$R" 2>/dev/null
 kill -TERM "$I"; wait "$I" 2>/dev/null
-node "$SUMMARY" "$W/killed.mcap" >"$W/killed.json" || fail "(d) mcap_summary.mjs refused the killed file"
+timeout 60 node "$SUMMARY" "$W/killed.mcap" >"$W/killed.json" || fail "(d) mcap_summary.mjs refused the killed file"
 python3 - "$W/killed.json" <<'PY' || fail "(d) killed file"
 import json, sys
 d = json.load(open(sys.argv[1]))
@@ -88,9 +89,9 @@ print("killed file: complete=%s, %s IMU samples, errors %s" % (d["complete"], c.
 sys.exit(0 if ok else 1)
 PY
 # Our reader on the cut file (process warns and goes on; its replay source is McapReader too).
-"$BIN" replay "$W/killed.mcap" --domain "$D3" --speed 100 --quiet >"$W/replay3.log" 2>&1 || fail "(d) our reader refused the killed file"
-"$BIN" recover "$W/killed.mcap" "$W/recovered.mcap" >"$W/recover.log" 2>&1 || fail "recover exited $?"
-node "$SUMMARY" "$W/recovered.mcap" >"$W/recovered.json" || fail "(d) mcap_summary.mjs refused the recovered file"
+timeout 60 "$BIN" replay "$W/killed.mcap" --domain "$D3" --speed 100 --quiet >"$W/replay3.log" 2>&1 || fail "(d) our reader refused the killed file"
+timeout 60 "$BIN" recover "$W/killed.mcap" "$W/recovered.mcap" >"$W/recover.log" 2>&1 || fail "recover exited $?"
+timeout 60 node "$SUMMARY" "$W/recovered.mcap" >"$W/recovered.json" || fail "(d) mcap_summary.mjs refused the recovered file"
 python3 - "$W/killed.json" "$W/recovered.json" <<'PY' || fail "(d) recovered file"
 import json, sys
 k, r = (json.load(open(p)) for p in sys.argv[1:])
