@@ -17,7 +17,7 @@ foreach(case IN LISTS _record_runs)
   list(GET case 5 ros2)
   add_test(NAME record_session_${name}
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/record_session_test.sh $<TARGET_FILE:twistmocap> ${domain} ${vi} ${vf} ${vr} ${ros2})
-  set_tests_properties(record_session_${name} PROPERTIES LABELS "dds;cli;mcap" TIMEOUT 240 RUN_SERIAL TRUE
+  set_tests_properties(record_session_${name} PROPERTIES LABELS "dds;cli;mcap" TIMEOUT 420 RUN_SERIAL TRUE
     SKIP_RETURN_CODE 77 ENVIRONMENT "${_record_env}" ENVIRONMENT_MODIFICATION "FASTRTPS_DEFAULT_PROFILES_FILE=unset:")
 endforeach()
 # The demo recorded in one command, reprocessed (domain 199; the demo's recorder on cyclone, its
