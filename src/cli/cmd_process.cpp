@@ -22,6 +22,7 @@
 #include "cli_enums.hpp"
 #include "commands.hpp"
 #include "exports.hpp"
+#include "session_input.hpp"
 #include "subject_options.hpp"
 #include "twistmocap/core/kinematics/anthropometry.hpp"
 #include "twistmocap/core/lie/units.hpp"
@@ -67,6 +68,7 @@ struct ProcessOptions {
   std::optional<double> facing_deg;    ///< the subject's facing in the earth frame
   std::string vendor_map;              ///< vendor map YAML
   io::StoFrame sto_frame = io::StoFrame::ZUp;
+  SessionProcessOptions session;  ///< SESSION.mcap input (session_input.hpp)
 };
 
 constexpr std::array<EnumName<io::StoFrame>, 2> kStoFrameNames{{
@@ -194,6 +196,10 @@ int run_and_write(const ProcessOptions& o, const BodyModel& model, const SensorM
                   const std::string& source);
 
 int run_process(const ProcessOptions& o) {
+  // A recorded session (twistmocap record): session_input.hpp does the rest.
+  if (o.inputs.size() == 1 && is_session_file(o.inputs[0]))
+    return run_process_session(o.inputs[0], o.out, o.subject, pipeline_params(o), o.input == InputStream::Raw,
+                               o.session, o.exports, o.quiet);
   const Inputs in = resolve(o);
   if (!in.vendor.empty()) return run_vendor_process(o, in);
   bool use_raw = false;
@@ -419,6 +425,7 @@ void register_process(CLI::App& app, int& exit_code) {
   add_vendor_options(*cmd, *opt);
   cmd->add_flag("--quiet,-q", opt->quiet, "no summary line and no progress");
   add_export_options(*cmd, opt->exports);
+  add_session_process_options(*cmd, opt->session);
   cmd->callback([opt, &exit_code]() { exit_code = run_process(*opt); });
 }
 
