@@ -32,10 +32,18 @@
 // numbers, typed arrays as arrays).
 // exit 0 read (whatever it found); 2 usage or a file @mcap/core refuses.
 import fs from "node:fs/promises";
+import v8 from "node:v8";
 import { createRequire } from "node:module";
 
 import { McapIndexedReader, McapStreamReader } from "@mcap/core";
 import { parse } from "@foxglove/rosmsg";
+
+// Node 20 here hung now and then (about 1 run in 100: futex wait, every thread asleep) on its
+// way out, after all output was written, when the wasm decompressors had been compiled with
+// V8's background tiering; without tiering (set before they load) it did not in 250 runs.
+v8.setFlagsFromString("--no-wasm-tier-up");
+v8.setFlagsFromString("--no-wasm-dynamic-tiering");
+v8.setFlagsFromString("--no-wasm-lazy-compilation");
 
 const require = createRequire(import.meta.url);
 const { MessageReader } = require("@foxglove/rosmsg2-serialization");
