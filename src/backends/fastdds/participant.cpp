@@ -93,10 +93,17 @@ std::string resolve_ipv4(const std::string& host) {
   return buf;
 }
 
+constexpr std::uint32_t kSocketReceiveBufferBytes = 4u << 20;
+
 std::shared_ptr<UDPv4TransportDescriptor> udp_transport(const std::string& interface_address) {
   auto udp = std::make_shared<UDPv4TransportDescriptor>();
   if (!interface_address.empty()) udp->interfaceWhiteList.push_back(interface_address);
   udp->maxInitialPeersRange = kPeerIndexRange;
+  // The OS default (rmem_default, 212 992 B here: ~100 ms of 10 subjects) overflowed whenever a
+  // loaded 2-core host did not schedule the receiver for that long: 0.4 % of best-effort IMU
+  // samples lost at 10 subjects, none with 4 MiB (docs/recording.md). The kernel caps it at
+  // net.core.rmem_max without an error; Cyclone asks for about 1 MiB by default.
+  udp->receiveBufferSize = kSocketReceiveBufferBytes;
   return udp;
 }
 
