@@ -13,6 +13,8 @@
 
 #include "twistmocap/bus/ros2_names.hpp"
 #include "twistmocap/bus/topics.hpp"
+#include "twistmocap/nodes/ros2_bridge.hpp"
+#include "twistmocap/nodes/ros2_messages.hpp"
 
 namespace twistmocap::nodes {
 
@@ -20,10 +22,6 @@ namespace {
 
 using Message = std::variant<bus::ImuSample, bus::Skeleton, bus::Calibration, bus::Command, bus::Status,
                              bus::ros2::TFMessage, bus::ros2::JointState, bus::ros2::String>;
-
-std::uint64_t stamp_of(const bus::ros2::Time& t) {
-  return static_cast<std::uint64_t>(t.sec) * 1'000'000'000ull + t.nanosec;
-}
 
 /// The source's own stamp of a message (MCAP publish_time); 0 when it has none.
 std::int64_t source_stamp(const Message& m) {
@@ -34,10 +32,10 @@ std::int64_t source_stamp(const Message& m) {
     std::int64_t operator()(const bus::Command& s) const { return s.stamp_ns; }
     std::int64_t operator()(const bus::Status& s) const { return s.stamp_ns; }
     std::int64_t operator()(const bus::ros2::TFMessage& s) const {
-      return s.transforms.empty() ? 0 : static_cast<std::int64_t>(stamp_of(s.transforms.front().header.stamp));
+      return s.transforms.empty() ? 0 : stamp_ns(s.transforms.front().header.stamp);
     }
     std::int64_t operator()(const bus::ros2::JointState& s) const {
-      return static_cast<std::int64_t>(stamp_of(s.header.stamp));
+      return stamp_ns(s.header.stamp);
     }
     std::int64_t operator()(const bus::ros2::String&) const { return 0; }
   };
@@ -55,13 +53,6 @@ std::optional<Numbered> numbered(const Message& m) {
   if (const auto* s = std::get_if<bus::Skeleton>(&m)) return Numbered{key(s->subject_id, s->source_id), s->frame_sequence};
   if (const auto* s = std::get_if<bus::Command>(&m)) return Numbered{key(s->subject_id, s->source_id), s->sequence_number};
   return std::nullopt;  // Calibration: keep-last-1 latched, a superseded one may be skipped by design
-}
-
-std::string subject_namespace(const std::string& pattern, std::uint32_t subject) {
-  std::string ns = pattern;
-  const auto at = ns.find("{subject}");
-  if (at != std::string::npos) ns.replace(at, 9, std::to_string(subject));
-  return ns;
 }
 
 }  // namespace
@@ -157,8 +148,9 @@ struct RecorderNode::Impl {
       std::lock_guard lock(mutex);
       if (!ros_subjects.insert(subject).second) return;  // one pair of readers per subject
     }
-    const std::string ns = subject_namespace(params.ros2_namespace_pattern, subject);
+    std::string ns = params.ros2_namespace_pattern;
     try {
+      ns = ros2_subject_namespace(params.ros2_namespace_pattern, subject);
       subscribe<bus::ros2::JointState>(bus::ros2_dds_topic(bus::ros2_join(ns, "joint_states")),
                                        bus::QosProfile::Ros2Reliable);
       subscribe<bus::ros2::String>(bus::ros2_dds_topic(bus::ros2_join(ns, "robot_description")),
