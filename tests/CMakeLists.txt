@@ -13,6 +13,7 @@ function(twistmocap_unit_test name)
 endfunction()
 
 add_subdirectory(unit)
+add_subdirectory(web)
 add_subdirectory(dds)
 add_subdirectory(nodes)
 add_subdirectory(bench)

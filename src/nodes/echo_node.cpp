@@ -12,6 +12,7 @@
 #include "twistmocap/bus/eigen.hpp"
 #include "twistmocap/io/error.hpp"
 #include "twistmocap/io/skeleton_csv.hpp"
+#include "twistmocap/nodes/skeleton_messages.hpp"
 
 namespace twistmocap::nodes {
 
@@ -27,31 +28,6 @@ const char* to_string(bus::FusionState s) {
 }
 
 namespace {
-
-/// A received skeleton as a row of the skeleton CSV with the stream and twist columns
-/// (io/skeleton_csv.hpp). The message carries one validity flag per quantity: valid → 0
-/// (measured), not valid → 2 (invalid).
-io::SkeletonCsvRow csv_row(const bus::Skeleton& k, std::int64_t receive_ns) {
-  const auto validity = [](bool valid) { return valid ? Validity::Measured : Validity::Invalid; };
-  io::SkeletonCsvRow r;
-  r.t_ns = k.frame_stamp_ns;
-  r.calibration_phase = !k.calibrated;
-  r.stream = {k.subject_id, k.source_id, k.frame_sequence, k.first_sample_publish_stamp_ns,
-              k.fusion_publish_stamp_ns, receive_ns, to_string(k.fusion_state)};
-  for (std::size_t s = 0; s < kSegmentCount; ++s) {
-    const bus::SegmentPose& p = k.segments[s];
-    r.segments[s] = {bus::to_eigen(p.world_R_segment), bus::to_eigen(p.world_p_segment), validity(p.valid), p.stale};
-  }
-  for (std::size_t j = 0; j < kJointCount; ++j) {
-    const bus::JointState& js = k.joints[j];
-    r.joint_position[j] = bus::to_eigen(js.world_p_joint);
-    r.joints[j] = {{js.isb_first_deg, js.isb_second_deg, js.isb_third_deg}, js.isb_gimbal_lock,
-                   validity(js.isb_valid), js.twist_angle_deg};
-  }
-  for (std::size_t i = 0; i < kInterSegmentJoints.size(); ++i)
-    r.inter_segment_deg[i] = k.joints[index(kInterSegmentJoints[i])].inter_segment_deg;
-  return r;
-}
 
 constexpr io::SkeletonCsvColumns kRecordColumns{.stream = true, .twist = true};
 
@@ -302,7 +278,7 @@ EchoSummary EchoNode::run() {
         ++I.summary.skeletons;
         if (I.csv) {
           line.clear();
-          io::append_skeleton_csv_row(line, csv_row(r.skeleton, r.receive_ns), kRecordColumns);
+          io::append_skeleton_csv_row(line, skeleton_row(r.skeleton, r.receive_ns), kRecordColumns);
           *I.csv << line;
         }
       }

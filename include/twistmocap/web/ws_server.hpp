@@ -1,0 +1,76 @@
+#pragma once
+// One TCP port serving HTTP (the dashboard's page) and WebSocket (its data), vendor-free and
+// protocol-free: the Foxglove protocol sits on top (foxglove_server.hpp).
+//
+// Built on websocketpp 0.8 + standalone asio (Debian's libwebsocketpp-dev, libasio-dev), the
+// pair foxglove_bridge uses. Debian's websocketpp headers do not compile as C++20 (template-id
+// constructors), so they are confined to ws_server.cpp, compiled as C++17; this header is
+// plain C++ of either standard and holds no websocketpp type.
+//
+// Threading: one I/O thread (start() … stop()) runs every callback, one at a time. send_*()
+// and close() may be called from any thread. A connection whose unsent bytes exceed
+// max_buffered_bytes gets no more data messages (send_* returns false): a slow browser tab
+// loses frames instead of growing the server's memory without bound.
+#include <cstddef>
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace twistmocap::web {
+
+using ConnectionId = std::uint64_t;
+
+struct HttpRequest {
+  std::string method;  ///< "GET", …
+  std::string path;    ///< without the query
+  std::string query;   ///< after '?', undecoded
+};
+struct HttpResponse {
+  int status = 404;
+  std::string content_type = "text/plain; charset=utf-8";
+  std::string body;
+  std::vector<std::pair<std::string, std::string>> headers;
+};
+
+struct WsServerOptions {
+  std::string bind_address = "127.0.0.1";  ///< IPv4/IPv6 literal; loopback by default
+  std::uint16_t port = 8765;               ///< 0: any free port (port() tells)
+  std::string subprotocol;                 ///< required WebSocket subprotocol ("" = none)
+  std::size_t max_buffered_bytes = 8u << 20;
+};
+
+struct WsServerCallbacks {
+  /// A WebSocket client connected; `query` is the upgrade request's query string.
+  std::function<void(ConnectionId, const std::string& query, const std::string& remote)> on_open;
+  std::function<void(ConnectionId)> on_close;
+  std::function<void(ConnectionId, const std::string&)> on_text;
+  std::function<void(ConnectionId, const std::string&)> on_binary;  ///< bytes in a string
+  std::function<HttpResponse(const HttpRequest&)> on_http;
+};
+
+class WsServer {
+ public:
+  /// Binds and listens (throws std::runtime_error with the reason: address in use, bad address).
+  WsServer(WsServerOptions options, WsServerCallbacks callbacks);
+  ~WsServer();  ///< stop()s
+  WsServer(const WsServer&) = delete;
+  WsServer& operator=(const WsServer&) = delete;
+
+  std::uint16_t port() const;
+  void start();  ///< the I/O thread
+  void stop();   ///< closes every connection, joins the thread; idempotent
+
+  bool send_text(ConnectionId id, const std::string& text);
+  bool send_binary(ConnectionId id, const void* data, std::size_t size);
+  /// Unsent bytes of the connection (0 if gone).
+  std::size_t buffered_bytes(ConnectionId id) const;
+  void close(ConnectionId id, const std::string& reason);
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace twistmocap::web

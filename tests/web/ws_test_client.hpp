@@ -1,0 +1,36 @@
+#pragma once
+// A blocking WebSocket client for the tests (websocketpp, compiled as C++17 like the server's
+// transport): connect, send, receive with a timeout. Plain C++ interface.
+#include <chrono>
+#include <memory>
+#include <optional>
+#include <string>
+
+namespace twistmocap::test {
+
+struct WsMessage {
+  bool binary = false;
+  std::string data;
+};
+
+class WsTestClient {
+ public:
+  WsTestClient();
+  ~WsTestClient();
+  /// false (and error()) when the handshake fails (e.g. the subprotocol is refused).
+  bool connect(const std::string& uri, const std::string& subprotocol, std::chrono::milliseconds timeout);
+  void send_text(const std::string& text);
+  void send_binary(const std::string& bytes);
+  std::optional<WsMessage> receive(std::chrono::milliseconds timeout);
+  std::string error() const;
+  bool closed() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+/// One HTTP/1.1 GET over a plain socket: status line, headers and body as received.
+std::string http_get(unsigned short port, const std::string& path);
+
+}  // namespace twistmocap::test
