@@ -45,39 +45,46 @@ JointId contralateral(JointId j) {
   return j;
 }
 
-RangeOfMotion range_of_motion(std::span<const SkeletonFrame> frames, std::int64_t calibration_end_ns) {
-  RangeOfMotion rom;
-  rom.frames = frames.size();
+RangeOfMotionAccumulator::RangeOfMotionAccumulator() { reset(); }
+
+void RangeOfMotionAccumulator::reset() {
+  rom_ = RangeOfMotion{};
   const IsbAngles zero{};
   for (std::size_t j = 0; j < kJointCount; ++j) {
     const auto jid = static_cast<JointId>(j);
     const IsbJointView names = isb_joint(zero, jid);
     const bool shoulder = jid == JointId::LeftShoulder || jid == JointId::RightShoulder;
     for (int c = 0; c < 3; ++c) {
-      AngleRangeOfMotion& a = rom.angles[3 * j + static_cast<std::size_t>(c)];
+      AngleRangeOfMotion& a = rom_.angles[3 * j + static_cast<std::size_t>(c)];
       a.joint = jid;
       a.component = c;
       a.angle = names.names[static_cast<std::size_t>(c)];
       a.plane = shoulder ? AnglePlane::None : static_cast<AnglePlane>(c);
     }
   }
-  for (const SkeletonFrame& f : frames) {
-    if (f.stamp_ns <= calibration_end_ns) continue;
-    ++rom.trial_frames;
-    for (std::size_t j = 0; j < kJointCount; ++j) {
-      if (f.angle_validity[j] != Validity::Measured) continue;
-      const IsbJointView v = isb_joint(f.isb, static_cast<JointId>(j));
-      for (std::size_t c = 0; c < 3; ++c) {
-        if (v.gimbal_lock && c != 1) continue;  // a convention value, not a measurement
-        const double d = v.deg[c];
-        if (!std::isfinite(d)) continue;
-        AngleRangeOfMotion& a = rom.angles[3 * j + c];
-        a.min_deg = a.frames == 0 ? d : std::min(a.min_deg, d);
-        a.max_deg = a.frames == 0 ? d : std::max(a.max_deg, d);
-        ++a.frames;
-      }
+}
+
+void RangeOfMotionAccumulator::add(const SkeletonFrame& f, bool calibrated) {
+  ++rom_.frames;
+  if (!calibrated) return;
+  ++rom_.trial_frames;
+  for (std::size_t j = 0; j < kJointCount; ++j) {
+    if (f.angle_validity[j] != Validity::Measured) continue;
+    const IsbJointView v = isb_joint(f.isb, static_cast<JointId>(j));
+    for (std::size_t c = 0; c < 3; ++c) {
+      if (v.gimbal_lock && c != 1) continue;  // a convention value, not a measurement
+      const double d = v.deg[c];
+      if (!std::isfinite(d)) continue;
+      AngleRangeOfMotion& a = rom_.angles[3 * j + c];
+      a.min_deg = a.frames == 0 ? d : std::min(a.min_deg, d);
+      a.max_deg = a.frames == 0 ? d : std::max(a.max_deg, d);
+      ++a.frames;
     }
   }
+}
+
+RangeOfMotion RangeOfMotionAccumulator::result() const {
+  RangeOfMotion rom = rom_;
   for (auto& a : rom.angles)
     if (a.frames > 0) a.range_deg = a.max_deg - a.min_deg;
   for (auto& a : rom.angles) {
@@ -88,6 +95,12 @@ RangeOfMotion range_of_motion(std::span<const SkeletonFrame> frames, std::int64_
     a.asymmetry_pct = left ? asymmetry_pct(a.range_deg, b.range_deg) : asymmetry_pct(b.range_deg, a.range_deg);
   }
   return rom;
+}
+
+RangeOfMotion range_of_motion(std::span<const SkeletonFrame> frames, std::int64_t calibration_end_ns) {
+  RangeOfMotionAccumulator acc;
+  for (const SkeletonFrame& f : frames) acc.add(f, f.stamp_ns > calibration_end_ns);
+  return acc.result();
 }
 
 }  // namespace twistmocap

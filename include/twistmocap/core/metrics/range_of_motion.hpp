@@ -6,9 +6,11 @@
 //   asymmetry = |range_L − range_R| / max(range_L, range_R) · 100 %
 //
 // (0 %: both sides moved through the same range; 100 %: one side did not move at all).
-// Frames that count: after the calibration phase (stamp > calibration_end_ns), the joint's angle
-// validity Measured, and — for the first and third angle of a joint — not at gimbal lock, where
-// those two angles carry a convention (joint_angles.hpp), not a measurement.
+// Frames that count: trial frames (after the calibration phase), and for each angle the joint's
+// angle validity Measured, the value finite and — for the first and third angle of a joint — not
+// at gimbal lock, where those two angles carry a convention (joint_angles.hpp), not a measurement.
+// One definition of these rules: RangeOfMotionAccumulator (frame by frame, for a live view); the
+// batch range_of_motion() feeds it.
 
 #include <array>
 #include <cstddef>
@@ -53,6 +55,27 @@ double asymmetry_pct(double range_left_deg, double range_right_deg);
 
 /// The other side's joint (LeftKnee ↔ RightKnee, …); the joint itself for waist and neck.
 JointId contralateral(JointId j);
+
+/// Range of motion frame by frame, in constant memory and time per frame (no allocation): for a
+/// live view that publishes result() now and then.
+///
+/// Which frames are trial frames is the caller's word, `calibrated`: a SkeletonFrame carries no
+/// mark of its own (an uncalibrated segment only shows as Reason::NotCalibrated, and a frame solved
+/// with a stale calibration looks calibrated). Live, pass the Skeleton topic's `calibrated` flag
+/// (FusedFrame::calibrated), and false while a calibration pose is held if the trial should leave
+/// it out; offline, stamp > OfflineResult::calibration_end_ns (what range_of_motion() passes).
+class RangeOfMotionAccumulator {
+ public:
+  RangeOfMotionAccumulator();
+  /// Counts the frame in `frames`, and when `calibrated` in `trial_frames` and in the angles.
+  void add(const SkeletonFrame& frame, bool calibrated);
+  /// Minimum, maximum, range and asymmetry of the frames added since construction or reset().
+  RangeOfMotion result() const;
+  void reset();
+
+ private:
+  RangeOfMotion rom_;  // labels, counts, min and max; range and asymmetry filled by result()
+};
 
 /// Frames with stamp_ns ≤ calibration_end_ns are the calibration phase and do not count.
 RangeOfMotion range_of_motion(std::span<const SkeletonFrame> frames, std::int64_t calibration_end_ns);

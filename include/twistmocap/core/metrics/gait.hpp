@@ -1,0 +1,191 @@
+#pragma once
+// Gait cycles from skeleton frames, frame by frame (the dashboard's gait view, issue 11).
+//
+// Heel strike. The shank gyroscope method (Aminian et al. 2002, J Biomech 35:689; Salarian et al.
+// 2004, IEEE TBME 51:1434): the sagittal angular velocity of the shank ω (positive when the foot
+// swings forward) has one large positive peak per stride, at mid-swing; initial contact follows
+// it, where the forward swing is stopped. Here ω comes from the fused shank orientation of
+// consecutive frames (the body-frame rotation increment about the segment's medio-lateral y
+// axis), smoothed by a centred 5-tap binomial filter (2 frames delay, no phase shift).
+// A swing is a run of ω > 0 that counts only when
+//   - its peak ≥ GaitParams::min_swing_peak_dps and ≥ relative_swing_peak × the median of the
+//     last accepted peaks (adapts to the walking speed: the peak scales with it),
+//   - the forward rotation ∫ω dt over the run ≥ min_swing_deg (a swing turns the shank by
+//     ~40–80°; standing, weight shifts, the calibration poses and leg lifts turn it far less),
+//   - the run lasts between min_swing_s and max_swing_s;
+// and the heel strike it gives must come ≥ refractory_s after the side's previous one (double
+// detections). Which instant is the heel strike (HeelStrikeEvent):
+//   - SwingEnd (default): the end of the run, the zero crossing of ω after the mid-swing peak
+//     (linear interpolation between frames): the shank's most forward inclination, when the
+//     forward swing has been stopped. Our input is fused orientation at the frame rate (40 Hz
+//     live), where the 10–30 ms impact transient the gyroscope methods see at contact is smoothed
+//     away; the zero crossing does not depend on it.
+//   - ContactMinimum: the first local minimum of ω after the zero crossing within
+//     contact_search_s (parabolic refinement), the Aminian/Salarian event. On the simulator's
+//     walking motion (no impact) this minimum is the loading response, 0.11 cycle after the
+//     heel strike: use it on data whose frames resolve the impact.
+//
+// Cycles. Between consecutive heel strikes of one side (a stride): knee and hip flexion (ISB
+// component 0 of the knee and hip angles, joint_angles.hpp) resampled by linear interpolation in
+// time at 101 points, 0…100 % of the stride. A stride is rejected when it lasts less than
+// min_stride_s or more than max_stride_s, or when any frame inside it (or one bracketing its
+// ends) has a knee or hip angle not Measured, not finite or at gimbal lock, or a frame gap longer
+// than max_frame_gap_s. The result is the mean ± SD (sample SD) over the last max_cycles kept
+// strides of each side, their stride time mean ± SD, and the cadence (2 steps per stride).
+//
+// No normative band: we have no reference curves whose licence lets us ship them (result has
+// none, and the dashboard shows none).
+//
+// Cost: constant memory fixed at construction (max_cycles strides of 2 × 101 doubles and
+// max_cycle_frames buffered frames per side); add() does not allocate and is O(1) except at a
+// heel strike (O(frames of the stride)); result() is O(max_cycles × 101).
+
+#include <array>
+#include <cstddef>
+#include <cstdint>
+#include <limits>
+#include <optional>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "twistmocap/core/body/segment.hpp"
+#include "twistmocap/core/frame/skeleton_frame.hpp"
+
+namespace twistmocap {
+
+enum class HeelStrikeEvent : std::uint8_t { SwingEnd, ContactMinimum };
+
+struct GaitParams {
+  HeelStrikeEvent event = HeelStrikeEvent::SwingEnd;
+  double min_swing_peak_dps = 50.0;   ///< absolute floor of the mid-swing peak of ω [deg/s]
+  double relative_swing_peak = 0.3;   ///< of the median of the last 5 accepted peaks
+  double min_swing_deg = 20.0;        ///< forward shank rotation ∫ω dt over the swing [deg]
+  double min_swing_s = 0.08;          ///< duration of the ω > 0 run [s]
+  double max_swing_s = 1.5;
+  double refractory_s = 0.4;          ///< a heel strike sooner after the side's previous one is a double detection [s]
+  double contact_search_s = 0.3;      ///< ContactMinimum: window after the swing end [s]
+  double max_frame_gap_s = 0.1;       ///< a longer gap between frames (or an unknown shank) restarts detection [s]
+  double restart_back_s = 1.0;        ///< a stamp this much before the last restarts the stream; less: the frame is ignored [s]
+  double min_stride_s = 0.4;          ///< plausible stride times [s]
+  double max_stride_s = 2.5;
+  std::size_t max_cycles = 50;        ///< strides kept per side (the most recent)
+  std::size_t max_cycle_frames = 512; ///< frames buffered per side (≥ max_stride_s × frame rate)
+};
+
+/// One leg's heel-strike detector on the sagittal shank angular velocity (see the file comment).
+class HeelStrikeDetector {
+ public:
+  explicit HeelStrikeDetector(const GaitParams& params = {});
+  /// One frame's shank orientation (world_R_shank) at stamp_ns, `valid` when it is known
+  /// (Measured). Returns the stamp of a heel strike detected with this frame (it lies a few frames
+  /// back), if any. Stamps must increase; a gap or an invalid orientation restarts detection.
+  std::optional<std::int64_t> add(std::int64_t stamp_ns, const Eigen::Matrix3d& world_R_shank, bool valid);
+  void restart();  ///< forget the signal (not the speed adaptation)
+  void reset();    ///< restart() and forget the accepted peaks
+  /// The last smoothed ω sample [deg/s] (NaN before the filter is full), for plots and tests.
+  double last_angular_velocity_dps() const { return last_w_; }
+
+ private:
+  void sample(double t, double w, std::optional<std::int64_t>& out);
+  void strike(double t, std::optional<std::int64_t>& out);
+  bool accept_swing(double duration_s) const;
+  double peak_reference() const;
+
+  GaitParams p_;
+  // Times are seconds after origin_ns_ (the first stamp since reset): doubles keep sub-µs there.
+  bool have_origin_ = false;
+  std::int64_t origin_ns_ = 0;
+  // Raw ω samples (between consecutive frames) for the centred smoothing.
+  std::array<double, 5> raw_t_{}, raw_w_{};
+  std::size_t raw_n_ = 0;
+  bool have_prev_ = false;
+  std::int64_t prev_stamp_ = 0;
+  Eigen::Matrix3d prev_R_ = Eigen::Matrix3d::Identity();
+  // Smoothed signal and the swing in progress.
+  bool have_w_ = false;
+  double t0_ = 0.0, w0_ = 0.0;
+  double last_w_ = std::numeric_limits<double>::quiet_NaN();
+  bool in_swing_ = false;
+  double swing_start_ = 0.0, swing_peak_ = 0.0, swing_integral_ = 0.0;
+  // ContactMinimum: searching after an accepted swing end.
+  bool searching_ = false;
+  double search_start_ = 0.0, search_end_ = 0.0, search_best_t_ = 0.0, search_best_w_ = 0.0;
+  double wm1_t_ = 0.0, wm1_ = 0.0;  // the sample before t0_ (parabolic refinement)
+  bool have_wm1_ = false;
+  std::optional<double> last_strike_;
+  std::array<double, 5> peaks_{};  // last accepted peaks (ring)
+  std::size_t peaks_n_ = 0;
+};
+
+inline constexpr std::size_t kGaitCyclePoints = 101;  ///< 0, 1, …, 100 % of the stride
+using GaitCurve = std::array<double, kGaitCyclePoints>;
+
+struct GaitSide {
+  Side side = Side::Left;
+  std::size_t cycles = 0;            ///< strides in the statistics (≤ GaitParams::max_cycles)
+  std::size_t cycles_total = 0;      ///< strides accepted since reset (kept or dropped)
+  std::size_t rejected_cycles = 0;   ///< implausible stride time, invalid angles or gap inside
+  std::size_t heel_strikes = 0;      ///< heel strikes since reset
+  static constexpr std::size_t kRecentStrikes = 8;
+  std::array<std::int64_t, kRecentStrikes> recent_heel_strikes_ns{};  ///< oldest first
+  std::size_t recent_count = 0;      ///< entries in recent_heel_strikes_ns
+  double stride_s_mean = std::numeric_limits<double>::quiet_NaN();  ///< NaN without cycles
+  double stride_s_sd = std::numeric_limits<double>::quiet_NaN();    ///< NaN with < 2 cycles
+  double cadence_steps_per_min = std::numeric_limits<double>::quiet_NaN();  ///< 120 / stride_s_mean
+  GaitCurve knee_flexion_mean_deg{}, knee_flexion_sd_deg{};  ///< NaN without cycles (sd: < 2)
+  GaitCurve hip_flexion_mean_deg{}, hip_flexion_sd_deg{};
+};
+
+struct GaitResult {
+  std::size_t frames = 0;           ///< frames given since reset
+  std::size_t ignored_frames = 0;   ///< stamps not after the previous one
+  GaitSide left, right;
+  /// 120 / (mean stride time over both sides' kept strides) [steps/min]; NaN without cycles.
+  double cadence_steps_per_min = std::numeric_limits<double>::quiet_NaN();
+};
+
+/// Heel strikes and cycle-normalised knee and hip flexion of one subject, frame by frame.
+class GaitAnalyzer {
+ public:
+  /// Allocates all its memory here.
+  explicit GaitAnalyzer(const GaitParams& params = {});
+  void add(const SkeletonFrame& frame);
+  GaitResult result() const;
+  void reset();
+  const GaitParams& params() const { return p_; }
+
+ private:
+  struct Sample {
+    std::int64_t t = 0;
+    double knee = 0.0, hip = 0.0;
+    bool valid = false;
+  };
+  struct Cycle {
+    std::int64_t start_ns = 0, end_ns = 0;
+    GaitCurve knee{}, hip{};
+  };
+  struct Leg {
+    HeelStrikeDetector detector;
+    std::vector<Sample> buffer;  // ring, capacity max_cycle_frames
+    std::size_t head = 0, size = 0;
+    std::optional<std::int64_t> previous_strike;
+    std::vector<Cycle> cycles;   // ring, capacity max_cycles
+    std::size_t cycles_head = 0, cycles_size = 0;
+    GaitSide stats;              // counts and recent strikes; the rest filled by result()
+  };
+  void restart();
+  void add_leg(Leg& leg, const SkeletonFrame& f, SegmentId shank, JointId knee, JointId hip);
+  void heel_strike(Leg& leg, std::int64_t t);
+  bool normalise(const Leg& leg, std::int64_t t0, std::int64_t t1, Cycle& out) const;
+  void summarise(const Leg& leg, GaitSide& out) const;
+  const Sample& at(const Leg& leg, std::size_t i) const { return leg.buffer[(leg.head + i) % leg.buffer.size()]; }
+
+  GaitParams p_;
+  std::array<Leg, 2> legs_;
+  bool have_stamp_ = false;
+  std::int64_t last_stamp_ = 0;
+  std::size_t frames_ = 0, ignored_ = 0;
+};
+
+}  // namespace twistmocap
