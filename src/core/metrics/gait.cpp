@@ -29,6 +29,7 @@ double zero_crossing(double ta, double wa, double tb, double wb) {
 HeelStrikeDetector::HeelStrikeDetector(const GaitParams& params) : p_(params) {}
 
 void HeelStrikeDetector::restart() {
+  if (have_prev_) ++restarts_;
   raw_n_ = 0;
   have_prev_ = false;
   have_w_ = false;
@@ -48,10 +49,8 @@ void HeelStrikeDetector::reset() {
 std::optional<std::int64_t> HeelStrikeDetector::add(std::int64_t stamp_ns, const Eigen::Matrix3d& world_R_shank,
                                                     bool valid) {
   std::optional<std::int64_t> out;
-  if (!valid || !world_R_shank.allFinite()) {
-    restart();
-    return out;
-  }
+  // An unknown orientation is skipped: the next known one spans the gap (if ≤ max_frame_gap_s).
+  if (!valid || !world_R_shank.allFinite()) return out;
   if (!have_origin_) {
     origin_ns_ = stamp_ns;
     have_origin_ = true;
@@ -197,6 +196,7 @@ void GaitAnalyzer::reset() {
     Leg& leg = legs_[k];
     leg.detector.reset();
     leg.cycles_head = leg.cycles_size = 0;
+    leg.strides_n = 0;
     leg.stats = GaitSide{};
     leg.stats.side = k == 0 ? Side::Left : Side::Right;
   }
@@ -223,8 +223,10 @@ void GaitAnalyzer::add(const SkeletonFrame& f) {
 
 void GaitAnalyzer::add_leg(Leg& leg, const SkeletonFrame& f, SegmentId shank, JointId knee, JointId hip) {
   const SegmentState& s = f.segments[index(shank)];
+  const std::size_t restarts = leg.detector.restarts();
   const std::optional<std::int64_t> strike =
       leg.detector.add(f.stamp_ns, s.world_T_segment.rotation(), s.validity == Validity::Measured);
+  if (leg.detector.restarts() != restarts) leg.previous_strike.reset();  // a strike may be lost in the gap
   const IsbJointView k = isb_joint(f.isb, knee);
   const IsbJointView h = isb_joint(f.isb, hip);
   Sample x;
@@ -252,8 +254,20 @@ void GaitAnalyzer::heel_strike(Leg& leg, std::int64_t t) {
   }
   st.recent_heel_strikes_ns[st.recent_count++] = t;
   if (leg.previous_strike) {
+    // Against the recent strides (before this one joins them): a missed or spurious strike.
+    const double stride = static_cast<double>(t - *leg.previous_strike) * 1e-9;
+    bool consistent = true;
+    if (leg.strides_n >= 3) {
+      std::array<double, 5> d{};
+      const std::size_t n = std::min(leg.strides_n, d.size());
+      std::copy_n(leg.strides.begin(), n, d.begin());
+      std::nth_element(d.begin(), d.begin() + static_cast<long>(n / 2), d.begin() + static_cast<long>(n));
+      const double median = d[n / 2];
+      consistent = stride <= p_.max_stride_ratio * median && stride * p_.max_stride_ratio >= median;
+    }
+    if (stride >= p_.min_stride_s && stride <= p_.max_stride_s) leg.strides[leg.strides_n++ % leg.strides.size()] = stride;
     Cycle c;
-    if (normalise(leg, *leg.previous_strike, t, c)) {
+    if (consistent && normalise(leg, *leg.previous_strike, t, c)) {
       const std::size_t cap = leg.cycles.size();
       if (leg.cycles_size == cap) {
         leg.cycles[leg.cycles_head] = c;  // the oldest makes room

@@ -1,2 +1,3 @@
 twistmocap_unit_test(test_accuracy SOURCES test_accuracy.cpp LIBS twistmocap_core)
 twistmocap_unit_test(test_range_of_motion SOURCES test_range_of_motion.cpp LIBS twistmocap_core)
+twistmocap_unit_test(test_gait SOURCES test_gait.cpp LIBS twistmocap_core)

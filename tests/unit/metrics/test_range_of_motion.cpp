@@ -3,12 +3,14 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <vector>
 
 #include "twistmocap/core/kinematics/anthropometry.hpp"
 #include "twistmocap/core/metrics/range_of_motion.hpp"
 #include "twistmocap/core/pipeline/offline_pipeline.hpp"
+#include "twistmocap/core/sim/protocols.hpp"
 
 namespace twistmocap {
 namespace {
@@ -88,6 +90,98 @@ TEST(RangeOfMotion, NoTrialFrameGivesNaN) {
   EXPECT_EQ(entry(rom, JointId::LeftKnee, 0).frames, 0u);
   EXPECT_TRUE(std::isnan(entry(rom, JointId::LeftKnee, 0).range_deg));
   EXPECT_TRUE(std::isnan(entry(rom, JointId::LeftKnee, 0).asymmetry_pct));
+}
+
+// The frame-by-frame accumulator and the batch function are one definition: on a simulated
+// walking trial (calibration poses, then walking), with invalid and gimbal-locked frames mixed in,
+// they agree exactly, and the knee's range matches a direct min/max over the trial's frames.
+TEST(RangeOfMotionAccumulator, EqualsBatchOnASimulatedTrial) {
+  const BodyModel model = make_body_model(1.75);
+  BuiltinMotionParams mp;
+  mp.gait_cycles = 3;
+  mp.start_position_m.z() = standing_root_height(model);
+  const auto motion = make_builtin_motion("walking", mp);
+  const auto cal_end_ns = static_cast<std::int64_t>(calibration_end_s(motion->phases()) * 1e9);
+  ASSERT_GT(cal_end_ns, 0);
+  std::vector<SkeletonFrame> frames;
+  for (std::int64_t t = 0; t <= static_cast<std::int64_t>(motion->duration_s() * 1e9); t += 25'000'000) {
+    frames.push_back(truth_frame(model, motion->state(static_cast<double>(t) * 1e-9), t));
+    const std::size_t k = frames.size();
+    if (k % 17 == 0) frames.back().angle_validity[index(JointId::LeftKnee)] = Validity::Invalid;
+    if (k % 23 == 0) frames.back().isb.left_knee.flexion_deg = NAN;
+    if (k % 29 == 0) frames.back().isb.right_hip = {80.0, 89.5, 5.0, true};
+  }
+  const RangeOfMotion batch = range_of_motion(frames, cal_end_ns);
+  RangeOfMotionAccumulator acc;
+  for (const auto& f : frames) acc.add(f, f.stamp_ns > cal_end_ns);
+  const RangeOfMotion live = acc.result();
+  EXPECT_EQ(live.frames, batch.frames);
+  EXPECT_EQ(live.trial_frames, batch.trial_frames);
+  for (std::size_t i = 0; i < live.angles.size(); ++i) {
+    const auto& a = live.angles[i];
+    const auto& b = batch.angles[i];
+    SCOPED_TRACE(i);
+    EXPECT_EQ(a.joint, b.joint);
+    EXPECT_EQ(a.component, b.component);
+    EXPECT_EQ(a.angle, b.angle);
+    EXPECT_EQ(a.plane, b.plane);
+    EXPECT_EQ(a.frames, b.frames);
+    EXPECT_EQ(std::isnan(a.min_deg), std::isnan(b.min_deg));
+    if (!std::isnan(a.min_deg)) {
+      EXPECT_EQ(a.min_deg, b.min_deg);
+      EXPECT_EQ(a.max_deg, b.max_deg);
+      EXPECT_EQ(a.range_deg, b.range_deg);
+    }
+    EXPECT_EQ(std::isnan(a.asymmetry_pct), std::isnan(b.asymmetry_pct));
+    if (!std::isnan(a.asymmetry_pct)) {
+      EXPECT_EQ(a.asymmetry_pct, b.asymmetry_pct);
+    }
+  }
+  // Independent: the left knee's flexion over the trial frames that are valid and finite.
+  double lo = INFINITY, hi = -INFINITY;
+  std::size_t n = 0, trial = 0;
+  for (const auto& f : frames) {
+    if (f.stamp_ns <= cal_end_ns) continue;
+    ++trial;
+    const double d = f.isb.left_knee.flexion_deg;
+    if (f.angle_validity[index(JointId::LeftKnee)] != Validity::Measured || !std::isfinite(d)) continue;
+    lo = std::min(lo, d);
+    hi = std::max(hi, d);
+    ++n;
+  }
+  const auto& knee = entry(live, JointId::LeftKnee, 0);
+  EXPECT_EQ(live.trial_frames, trial);
+  EXPECT_EQ(knee.frames, n);
+  EXPECT_DOUBLE_EQ(knee.min_deg, lo);
+  EXPECT_DOUBLE_EQ(knee.max_deg, hi);
+  EXPECT_GT(knee.range_deg, 50.0);  // the simulated gait's knee: ~5° to ~60°
+  // The locked right-hip frames (flexion 80°) are left out of flexion, kept in adduction.
+  EXPECT_LT(entry(live, JointId::RightHip, 0).max_deg, 40.0);
+  EXPECT_DOUBLE_EQ(entry(live, JointId::RightHip, 1).max_deg, 89.5);
+}
+
+TEST(RangeOfMotionAccumulator, UncalibratedFramesAndReset) {
+  RangeOfMotionAccumulator acc;
+  acc.add(frame(1, 150.0, -90.0), false);  // not calibrated: counted as a frame only
+  acc.add(frame(2, 10.0, 20.0), true);
+  acc.add(frame(3, 40.0, 30.0), true);
+  RangeOfMotion r = acc.result();
+  EXPECT_EQ(r.frames, 3u);
+  EXPECT_EQ(r.trial_frames, 2u);
+  EXPECT_DOUBLE_EQ(entry(r, JointId::LeftKnee, 0).range_deg, 30.0);
+  EXPECT_DOUBLE_EQ(entry(r, JointId::RightKnee, 0).range_deg, 10.0);
+  EXPECT_NEAR(entry(r, JointId::LeftKnee, 0).asymmetry_pct, 100.0 * 20.0 / 30.0, 1e-12);
+  // result() does not disturb the accumulation; reset() starts over with the labels kept.
+  acc.add(frame(4, 70.0, 30.0), true);
+  EXPECT_DOUBLE_EQ(entry(acc.result(), JointId::LeftKnee, 0).range_deg, 60.0);
+  acc.reset();
+  r = acc.result();
+  EXPECT_EQ(r.frames, 0u);
+  EXPECT_TRUE(std::isnan(entry(r, JointId::LeftKnee, 0).range_deg));
+  EXPECT_EQ(entry(r, JointId::LeftKnee, 0).angle, "flexion");
+  EXPECT_EQ(entry(r, JointId::LeftKnee, 0).plane, AnglePlane::Sagittal);
+  acc.add(frame(5, 12.0, 12.0), true);
+  EXPECT_DOUBLE_EQ(entry(acc.result(), JointId::LeftKnee, 0).min_deg, 12.0);
 }
 
 }  // namespace

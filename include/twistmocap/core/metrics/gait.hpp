@@ -30,7 +30,9 @@
 // time at 101 points, 0…100 % of the stride. A stride is rejected when it lasts less than
 // min_stride_s or more than max_stride_s, or when any frame inside it (or one bracketing its
 // ends) has a knee or hip angle not Measured, not finite or at gimbal lock, or a frame gap longer
-// than max_frame_gap_s. The result is the mean ± SD (sample SD) over the last max_cycles kept
+// than max_frame_gap_s; when the shank signal was lost inside it (a heel strike may be missing);
+// and when it is more than max_stride_ratio longer or shorter than the median of the side's
+// recent strides (a missed or a spurious heel strike). The result is the mean ± SD (sample SD) over the last max_cycles kept
 // strides of each side, their stride time mean ± SD, and the cadence (2 steps per stride).
 //
 // No normative band: we have no reference curves whose licence lets us ship them (result has
@@ -65,10 +67,13 @@ struct GaitParams {
   double max_swing_s = 1.5;
   double refractory_s = 0.4;          ///< a heel strike sooner after the side's previous one is a double detection [s]
   double contact_search_s = 0.3;      ///< ContactMinimum: window after the swing end [s]
-  double max_frame_gap_s = 0.1;       ///< a longer gap between frames (or an unknown shank) restarts detection [s]
+  double max_frame_gap_s = 0.1;       ///< a longer gap between valid shank orientations restarts detection [s]
   double restart_back_s = 1.0;        ///< a stamp this much before the last restarts the stream; less: the frame is ignored [s]
   double min_stride_s = 0.4;          ///< plausible stride times [s]
   double max_stride_s = 2.5;
+  /// A stride longer than this × the median of the side's last 5 plausible strides, or shorter
+  /// than it ÷ this, is rejected: a missed or a spurious heel strike (needs 3 earlier strides).
+  double max_stride_ratio = 1.6;
   std::size_t max_cycles = 50;        ///< strides kept per side (the most recent)
   std::size_t max_cycle_frames = 512; ///< frames buffered per side (≥ max_stride_s × frame rate)
 };
@@ -79,9 +84,13 @@ class HeelStrikeDetector {
   explicit HeelStrikeDetector(const GaitParams& params = {});
   /// One frame's shank orientation (world_R_shank) at stamp_ns, `valid` when it is known
   /// (Measured). Returns the stamp of a heel strike detected with this frame (it lies a few frames
-  /// back), if any. Stamps must increase; a gap or an invalid orientation restarts detection.
+  /// back), if any. Stamps must increase. A frame without a valid orientation is skipped; when the
+  /// next valid one is more than max_frame_gap_s after the last, detection restarts.
   std::optional<std::int64_t> add(std::int64_t stamp_ns, const Eigen::Matrix3d& world_R_shank, bool valid);
   void restart();  ///< forget the signal (not the speed adaptation)
+  /// How often a running signal was lost (a gap, a stamp not after the last): a heel strike may
+  /// have been missed.
+  std::size_t restarts() const { return restarts_; }
   void reset();    ///< restart() and forget the accepted peaks
   /// The last smoothed ω sample [deg/s] (NaN before the filter is full), for plots and tests.
   double last_angular_velocity_dps() const { return last_w_; }
@@ -116,6 +125,7 @@ class HeelStrikeDetector {
   std::optional<double> last_strike_;
   std::array<double, 5> peaks_{};  // last accepted peaks (ring)
   std::size_t peaks_n_ = 0;
+  std::size_t restarts_ = 0;
 };
 
 inline constexpr std::size_t kGaitCyclePoints = 101;  ///< 0, 1, …, 100 % of the stride
@@ -170,6 +180,8 @@ class GaitAnalyzer {
     std::vector<Sample> buffer;  // ring, capacity max_cycle_frames
     std::size_t head = 0, size = 0;
     std::optional<std::int64_t> previous_strike;
+    std::array<double, 5> strides{};  // last plausible stride times [s] (ring)
+    std::size_t strides_n = 0;
     std::vector<Cycle> cycles;   // ring, capacity max_cycles
     std::size_t cycles_head = 0, cycles_size = 0;
     GaitSide stats;              // counts and recent strikes; the rest filled by result()
