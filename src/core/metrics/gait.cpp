@@ -205,42 +205,58 @@ void GaitAnalyzer::reset() {
   frames_ = ignored_ = 0;
 }
 
+GaitLegSample gait_leg_sample(const SkeletonFrame& f, Side side) {
+  const bool left = side == Side::Left;
+  const SegmentState& s = f.segment(left ? SegmentId::LeftShank : SegmentId::RightShank);
+  const JointId knee = left ? JointId::LeftKnee : JointId::RightKnee;
+  const JointId hip = left ? JointId::LeftHip : JointId::RightHip;
+  const KneeAngles& k = left ? f.isb.left_knee : f.isb.right_knee;
+  const HipAngles& h = left ? f.isb.left_hip : f.isb.right_hip;
+  GaitLegSample x;
+  x.world_R_shank = s.world_T_segment.rotation();
+  x.shank_measured = s.validity == Validity::Measured;
+  x.knee_flexion_deg = k.flexion_deg;
+  x.hip_flexion_deg = h.flexion_deg;
+  x.angles_measured = f.angles_validity(knee) == Validity::Measured && f.angles_validity(hip) == Validity::Measured &&
+                      !k.gimbal_lock && !h.gimbal_lock;
+  return x;
+}
+
 void GaitAnalyzer::add(const SkeletonFrame& f) {
+  add(f.stamp_ns, gait_leg_sample(f, Side::Left), gait_leg_sample(f, Side::Right));
+}
+
+void GaitAnalyzer::add(std::int64_t stamp_ns, const GaitLegSample& left, const GaitLegSample& right) {
   ++frames_;
-  if (have_stamp_ && f.stamp_ns <= last_stamp_) {
+  if (have_stamp_ && stamp_ns <= last_stamp_) {
     // A replay or a new source starts over; a late or repeated frame is dropped.
-    if (static_cast<double>(last_stamp_ - f.stamp_ns) * 1e-9 <= p_.restart_back_s) {
+    if (static_cast<double>(last_stamp_ - stamp_ns) * 1e-9 <= p_.restart_back_s) {
       ++ignored_;
       return;
     }
     restart();
   }
   have_stamp_ = true;
-  last_stamp_ = f.stamp_ns;
-  add_leg(legs_[0], f, SegmentId::LeftShank, JointId::LeftKnee, JointId::LeftHip);
-  add_leg(legs_[1], f, SegmentId::RightShank, JointId::RightKnee, JointId::RightHip);
+  last_stamp_ = stamp_ns;
+  add_leg(legs_[0], stamp_ns, left);
+  add_leg(legs_[1], stamp_ns, right);
 }
 
-void GaitAnalyzer::add_leg(Leg& leg, const SkeletonFrame& f, SegmentId shank, JointId knee, JointId hip) {
-  const SegmentState& s = f.segments[index(shank)];
+void GaitAnalyzer::add_leg(Leg& leg, std::int64_t stamp_ns, const GaitLegSample& x) {
   const std::size_t restarts = leg.detector.restarts();
-  const std::optional<std::int64_t> strike =
-      leg.detector.add(f.stamp_ns, s.world_T_segment.rotation(), s.validity == Validity::Measured);
+  const std::optional<std::int64_t> strike = leg.detector.add(stamp_ns, x.world_R_shank, x.shank_measured);
   if (leg.detector.restarts() != restarts) leg.previous_strike.reset();  // a strike may be lost in the gap
-  const IsbJointView k = isb_joint(f.isb, knee);
-  const IsbJointView h = isb_joint(f.isb, hip);
-  Sample x;
-  x.t = f.stamp_ns;
-  x.knee = k.deg[0];
-  x.hip = h.deg[0];
-  x.valid = f.angles_validity(knee) == Validity::Measured && f.angles_validity(hip) == Validity::Measured &&
-            !k.gimbal_lock && !h.gimbal_lock && std::isfinite(x.knee) && std::isfinite(x.hip);
+  Sample smp;
+  smp.t = stamp_ns;
+  smp.knee = x.knee_flexion_deg;
+  smp.hip = x.hip_flexion_deg;
+  smp.valid = x.angles_measured && std::isfinite(smp.knee) && std::isfinite(smp.hip);
   const std::size_t cap = leg.buffer.size();
   if (leg.size == cap) {
     leg.head = (leg.head + 1) % cap;
     --leg.size;
   }
-  leg.buffer[(leg.head + leg.size) % cap] = x;
+  leg.buffer[(leg.head + leg.size) % cap] = smp;
   ++leg.size;
   if (strike) heel_strike(leg, *strike);
 }

@@ -65,12 +65,21 @@ void RangeOfMotionAccumulator::reset() {
 }
 
 void RangeOfMotionAccumulator::add(const SkeletonFrame& f, bool calibrated) {
+  JointAngleSamples joints;
+  for (std::size_t j = 0; j < kJointCount; ++j) {
+    const IsbJointView v = isb_joint(f.isb, static_cast<JointId>(j));
+    joints[j] = {v.deg, v.gimbal_lock, f.angle_validity[j] == Validity::Measured};
+  }
+  add(joints, calibrated);
+}
+
+void RangeOfMotionAccumulator::add(const JointAngleSamples& joints, bool calibrated) {
   ++rom_.frames;
   if (!calibrated) return;
   ++rom_.trial_frames;
   for (std::size_t j = 0; j < kJointCount; ++j) {
-    if (f.angle_validity[j] != Validity::Measured) continue;
-    const IsbJointView v = isb_joint(f.isb, static_cast<JointId>(j));
+    const JointAngleSample& v = joints[j];
+    if (!v.measured) continue;
     for (std::size_t c = 0; c < 3; ++c) {
       if (v.gimbal_lock && c != 1) continue;  // a convention value, not a measurement
       const double d = v.deg[c];

@@ -1,3 +1,4 @@
 twistmocap_unit_test(test_accuracy SOURCES test_accuracy.cpp LIBS twistmocap_core)
 twistmocap_unit_test(test_range_of_motion SOURCES test_range_of_motion.cpp LIBS twistmocap_core)
 twistmocap_unit_test(test_gait SOURCES test_gait.cpp LIBS twistmocap_core)
+twistmocap_unit_test(test_gait_no_alloc SOURCES test_gait_no_alloc.cpp LIBS twistmocap_core)

@@ -274,31 +274,36 @@ TEST(GaitAnalyzer, NoisyTruthFrames) {
   }
 }
 
-// The whole chain: simulated IMUs with the mpu9250_cal noise profile, the offline pipeline
-// (VQF, calibration from the poses, frame solver at 40 Hz), then the analyzer.
+// Frames of the whole chain: simulated IMUs with the mpu9250_cal noise profile (Tidy mounts,
+// 100 Hz), the offline pipeline (VQF, calibration from the poses, frame solver at 40 Hz).
+std::vector<SkeletonFrame> pipeline_frames(const MotionSource& m, std::uint64_t seed) {
+  const auto mounts = make_placement(model(), {});
+  ImuSimParams ip;
+  ip.noise = *noise_profile("mpu9250_cal");
+  ip.seed = seed;
+  const ImuRecording rec = simulate_imus(model(), m, mounts, ip);
+  std::vector<RawStream> raw;
+  for (const auto& s : rec.sensors) {
+    RawStream x{s.mount.sensor, {}, {}};
+    for (std::size_t i = 0; i < s.t_ns.size(); ++i) {
+      x.t_ns.push_back(kBase + s.t_ns[i]);
+      x.samples.push_back({s.gyro_rad_s[i], s.acc_m_s2[i], s.mag_uT[i]});
+    }
+    raw.push_back(std::move(x));
+  }
+  OfflineResult r = run_offline_pipeline(model(), sensor_map(mounts), raw);
+  EXPECT_TRUE(r.calibrated);
+  return std::move(r.frames);
+}
+
 TEST(GaitAnalyzer, PipelineFramesFromNoisyImus) {
   for (const double speed : {0.8, 1.4}) {
     const auto m = make_builtin_motion("walking", motion_params(speed));
     const Truth tr = truth_of(*m, speed);
-    const auto mounts = make_placement(model(), {});
-    ImuSimParams ip;
-    ip.noise = *noise_profile("mpu9250_cal");
-    ip.seed = 3;
-    const ImuRecording rec = simulate_imus(model(), *m, mounts, ip);
-    std::vector<RawStream> raw;
-    for (const auto& s : rec.sensors) {
-      RawStream x{s.mount.sensor, {}, {}};
-      for (std::size_t i = 0; i < s.t_ns.size(); ++i) {
-        x.t_ns.push_back(kBase + s.t_ns[i]);
-        x.samples.push_back({s.gyro_rad_s[i], s.acc_m_s2[i], s.mag_uT[i]});
-      }
-      raw.push_back(std::move(x));
-    }
-    const OfflineResult r = run_offline_pipeline(model(), sensor_map(mounts), raw);
-    ASSERT_TRUE(r.calibrated);
+    const auto frames = pipeline_frames(*m, 3);
     for (const Side side : {Side::Left, Side::Right}) {
       SCOPED_TRACE(speed);
-      const Accuracy a = evaluate(*m, tr, r.frames, side);
+      const Accuracy a = evaluate(*m, tr, frames, side);
       print("imu+fusion", speed, side, a, 8);
       EXPECT_GE(a.cycles, 8u);
       EXPECT_LE(a.cycles, 9u);
@@ -349,6 +354,58 @@ TEST(GaitAnalyzer, NonWalkingProtocolsGiveNoCycles) {
         EXPECT_TRUE(std::isnan(r.cadence_steps_per_min));
         EXPECT_TRUE(std::isnan(r.left.knee_flexion_mean_deg[50]));
       }
+  for (const char* name : {"upper_limb", "full_body"}) {
+    const auto m = make_builtin_motion(name, motion_params(1.0));
+    GaitAnalyzer g;
+    for (const auto& f : pipeline_frames(*m, 5)) g.add(f);
+    const GaitResult r = g.result();
+    SCOPED_TRACE(std::string(name) + " imu+fusion");
+    std::printf("%s imu+fusion: heel strikes left %zu right %zu\n", name, r.left.heel_strikes, r.right.heel_strikes);
+    EXPECT_LE(r.left.heel_strikes, 1u);
+    EXPECT_LE(r.right.heel_strikes, 1u);
+    EXPECT_EQ(r.left.cycles + r.right.cycles, 0u);
+  }
+}
+
+// A missed heel strike (the shank sensor frozen for one stride, so that one swing is not seen)
+// makes a double stride of 2.2 s, inside the plausible 0.4–2.5 s: the ratio to the recent strides
+// rejects it. Without that check (ratio 100) it would enter the mean.
+TEST(GaitAnalyzer, MissedHeelStrikeIsNotADoubleStride) {
+  const auto m = make_builtin_motion("walking", motion_params(1.0));
+  const Truth tr = truth_of(*m, 1.0);
+  auto frames = truth_frames(*m);
+  const auto base = truth_frames(*m);
+  GaitAnalyzer reference;
+  for (const auto& f : base) reference.add(f);
+  const GaitSide normal = reference.result().left;
+  const double from = tr.t_walk + 4.6 * tr.period, to = tr.t_walk + 5.6 * tr.period;
+  const Eigen::Matrix3d* frozen = nullptr;
+  for (auto& f : frames) {
+    const double t = seconds(f.stamp_ns);
+    auto& shank = f.segments[index(SegmentId::LeftShank)].world_T_segment;
+    if (t < from || t > to) continue;
+    if (!frozen) frozen = &shank.rotation();
+    else shank = SE3(*frozen, shank.translation());
+  }
+  for (const double ratio : {1.6, 100.0}) {
+    GaitParams p;
+    p.max_stride_ratio = ratio;
+    GaitAnalyzer g(p);
+    for (const auto& f : frames) g.add(f);
+    const GaitSide s = g.result().left;
+    std::printf("missed strike, ratio %.1f: strikes %zu (normal %zu), cycles %zu (normal %zu), rejected %zu, "
+                "stride %.4f s\n", ratio, s.heel_strikes, normal.heel_strikes, s.cycles, normal.cycles,
+                s.rejected_cycles, s.stride_s_mean);
+    EXPECT_EQ(s.heel_strikes + 1, normal.heel_strikes);
+    if (ratio < 2.0) {
+      EXPECT_EQ(s.rejected_cycles, 1u);
+      EXPECT_EQ(s.cycles + 2, normal.cycles);
+      EXPECT_NEAR(s.stride_s_mean, tr.period, 0.005);
+    } else {
+      EXPECT_EQ(s.rejected_cycles, 0u);
+      EXPECT_GT(s.stride_s_mean, tr.period + 0.1);  // the 2.2 s stride is in
+    }
+  }
 }
 
 bool all_finite(const GaitCurve& c) {

@@ -155,12 +155,27 @@ struct GaitResult {
   double cadence_steps_per_min = std::numeric_limits<double>::quiet_NaN();
 };
 
+/// What the analyzer takes of one leg in one frame (from a SkeletonFrame, or from the Skeleton
+/// topic: the shank's world_R_segment and valid, the knee's and hip's isb_first_deg, isb_valid
+/// and isb_gimbal_lock).
+struct GaitLegSample {
+  Eigen::Matrix3d world_R_shank = Eigen::Matrix3d::Identity();
+  bool shank_measured = false;  ///< the shank orientation is known
+  double knee_flexion_deg = std::numeric_limits<double>::quiet_NaN();  ///< ISB knee angle 0
+  double hip_flexion_deg = std::numeric_limits<double>::quiet_NaN();   ///< ISB hip angle 0
+  bool angles_measured = false;  ///< both joints' angles Measured and neither at gimbal lock
+};
+/// The leg's sample of a frame (Measured orientation and angles).
+GaitLegSample gait_leg_sample(const SkeletonFrame& frame, Side side);
+
 /// Heel strikes and cycle-normalised knee and hip flexion of one subject, frame by frame.
 class GaitAnalyzer {
  public:
   /// Allocates all its memory here.
   explicit GaitAnalyzer(const GaitParams& params = {});
   void add(const SkeletonFrame& frame);
+  /// The same from the two legs' samples.
+  void add(std::int64_t stamp_ns, const GaitLegSample& left, const GaitLegSample& right);
   GaitResult result() const;
   void reset();
   const GaitParams& params() const { return p_; }
@@ -187,7 +202,7 @@ class GaitAnalyzer {
     GaitSide stats;              // counts and recent strikes; the rest filled by result()
   };
   void restart();
-  void add_leg(Leg& leg, const SkeletonFrame& f, SegmentId shank, JointId knee, JointId hip);
+  void add_leg(Leg& leg, std::int64_t stamp_ns, const GaitLegSample& x);
   void heel_strike(Leg& leg, std::int64_t t);
   bool normalise(const Leg& leg, std::int64_t t0, std::int64_t t1, Cycle& out) const;
   void summarise(const Leg& leg, GaitSide& out) const;

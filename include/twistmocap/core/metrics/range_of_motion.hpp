@@ -64,11 +64,23 @@ JointId contralateral(JointId j);
 /// with a stale calibration looks calibrated). Live, pass the Skeleton topic's `calibrated` flag
 /// (FusedFrame::calibrated), and false while a calibration pose is held if the trial should leave
 /// it out; offline, stamp > OfflineResult::calibration_end_ns (what range_of_motion() passes).
+/// One joint's ISB angles in one frame, as a frame or the Skeleton topic has them (the topic's
+/// isb_*_deg, isb_gimbal_lock and isb_valid — which is also true for InferredFromParent angles:
+/// the wire does not tell them from Measured).
+struct JointAngleSample {
+  std::array<double, 3> deg{};  ///< in sequence order (isb_joint)
+  bool gimbal_lock = false;
+  bool measured = false;        ///< angle validity Measured
+};
+using JointAngleSamples = std::array<JointAngleSample, kJointCount>;
+
 class RangeOfMotionAccumulator {
  public:
   RangeOfMotionAccumulator();
   /// Counts the frame in `frames`, and when `calibrated` in `trial_frames` and in the angles.
   void add(const SkeletonFrame& frame, bool calibrated);
+  /// The same from the angles alone (indexed by JointId).
+  void add(const JointAngleSamples& joints, bool calibrated);
   /// Minimum, maximum, range and asymmetry of the frames added since construction or reset().
   RangeOfMotion result() const;
   void reset();
