@@ -99,9 +99,9 @@ double HeelStrikeDetector::peak_reference() const {
   return p[n / 2];
 }
 
-bool HeelStrikeDetector::accept_swing(double duration_s) const {
-  return swing_peak_ >= p_.min_swing_peak_dps && swing_peak_ >= p_.relative_swing_peak * peak_reference() &&
-         swing_integral_ >= p_.min_swing_deg && duration_s >= p_.min_swing_s && duration_s <= p_.max_swing_s;
+bool HeelStrikeDetector::is_swing(double duration_s) const {
+  return swing_peak_ >= p_.min_swing_peak_dps && swing_integral_ >= p_.min_swing_deg && duration_s >= p_.min_swing_s &&
+         duration_s <= p_.max_swing_s;
 }
 
 void HeelStrikeDetector::strike(double t, std::optional<std::int64_t>& out) {
@@ -148,9 +148,16 @@ void HeelStrikeDetector::sample(double t, double w, std::optional<std::int64_t>&
     const double end = zero_crossing(t0_, w0_, t, w);
     swing_integral_ += 0.5 * w0_ * (end - t0_);
     in_swing_ = false;
-    if (accept_swing(end - swing_start_)) {
+    // After a pause (no heel strike for longer than a stride) the walk may go at another speed.
+    if (last_strike_ && end - *last_strike_ > p_.max_stride_s) peaks_n_ = 0;
+    const double reference = peak_reference();
+    if (is_swing(end - swing_start_)) {
+      // Every swing joins the reference, accepted or not: after a change to a much slower walk
+      // the reference follows within 3 swings.
       peaks_[peaks_n_ % peaks_.size()] = swing_peak_;
       ++peaks_n_;
+    }
+    if (is_swing(end - swing_start_) && swing_peak_ >= p_.relative_swing_peak * reference) {
       if (p_.event == HeelStrikeEvent::SwingEnd) {
         strike(end, out);
       } else {
@@ -281,6 +288,7 @@ void GaitAnalyzer::heel_strike(Leg& leg, std::int64_t t) {
       const double median = d[n / 2];
       consistent = stride <= p_.max_stride_ratio * median && stride * p_.max_stride_ratio >= median;
     }
+    if (stride > p_.max_stride_s) leg.strides_n = 0;  // a pause: the walk may go on at another speed
     if (stride >= p_.min_stride_s && stride <= p_.max_stride_s) leg.strides[leg.strides_n++ % leg.strides.size()] = stride;
     Cycle c;
     if (consistent && normalise(leg, *leg.previous_strike, t, c)) {

@@ -229,9 +229,10 @@ TEST(GaitTruth, HipFlexionPeaksAtTheSimulatedHeelStrikes) {
   }
 }
 
-// Truth frames at three walking speeds: every detected strike is a true one, within a frame.
-TEST(GaitAnalyzer, TruthFramesAtThreeSpeeds) {
-  for (const double speed : {0.6, 1.0, 1.6}) {
+// Truth frames at four walking speeds (strides 2.2 s to 0.55 s): every detected strike is a true
+// one, within a fraction of a frame.
+TEST(GaitAnalyzer, TruthFramesAtFourSpeeds) {
+  for (const double speed : {0.5, 0.8, 1.2, 2.0}) {
     const auto m = make_builtin_motion("walking", motion_params(speed));
     const Truth tr = truth_of(*m, speed);
     const auto frames = truth_frames(*m);
@@ -475,6 +476,33 @@ TEST(GaitAnalyzer, InvalidAndOutOfOrderFrames) {
     EXPECT_GE(s->cycles, r.left.cycles + 10);
     EXPECT_NEAR(s->stride_s_mean, tr.period, 0.01 * tr.period);
     EXPECT_LT(s->stride_s_sd, 0.03 * tr.period);
+  }
+}
+
+// A fast walk, standing, then a walk at less than a third of the speed (peaks 765 → 239 °/s, strides
+// 0.69 → 2.2 s): the thresholds follow; only the stride across the pause is rejected.
+TEST(GaitAnalyzer, FastThenSlowWalk) {
+  const auto fast = make_builtin_motion("walking", motion_params(1.6));
+  const auto slow = make_builtin_motion("walking", motion_params(0.5));
+  auto frames = truth_frames(*fast);
+  const std::int64_t shift = frames.back().stamp_ns - kBase + kFrameNs;
+  for (auto f : truth_frames(*slow)) {
+    f.stamp_ns += shift;
+    frames.push_back(std::move(f));
+  }
+  GaitAnalyzer g;
+  for (const auto& f : frames) g.add(f);
+  const GaitResult r = g.result();
+  for (const GaitSide* s : {&r.left, &r.right}) {
+    SCOPED_TRACE(s->side == Side::Left ? "left" : "right");
+    std::printf("fast then slow: cycles %zu, rejected %zu, stride %.3f s\n", s->cycles, s->rejected_cycles,
+                s->stride_s_mean);
+    EXPECT_GE(s->cycles, 16u);
+    EXPECT_LE(s->cycles, 18u);
+    EXPECT_EQ(s->rejected_cycles, 1u);
+    // Per-trial stride times from the heel strikes: the last ones are the slow walk's (the very last
+    // stride of the right side is the ramp-down one, 4 % short).
+    EXPECT_NEAR(static_cast<double>(s->recent_heel_strikes_ns[6] - s->recent_heel_strikes_ns[5]) * 1e-9, 2.2, 0.01);
   }
 }
 

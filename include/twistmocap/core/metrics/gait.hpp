@@ -9,7 +9,8 @@
 // axis), smoothed by a centred 5-tap binomial filter (2 frames delay, no phase shift).
 // A swing is a run of ω > 0 that counts only when
 //   - its peak ≥ GaitParams::min_swing_peak_dps and ≥ relative_swing_peak × the median of the
-//     last accepted peaks (adapts to the walking speed: the peak scales with it),
+//     last 5 swings' peaks (adapts to the walking speed: the peak scales with it; forgotten after
+//     a pause longer than max_stride_s),
 //   - the forward rotation ∫ω dt over the run ≥ min_swing_deg (a swing turns the shank by
 //     ~40–80°; standing, weight shifts, the calibration poses and leg lifts turn it far less),
 //   - the run lasts between min_swing_s and max_swing_s;
@@ -61,7 +62,7 @@ enum class HeelStrikeEvent : std::uint8_t { SwingEnd, ContactMinimum };
 struct GaitParams {
   HeelStrikeEvent event = HeelStrikeEvent::SwingEnd;
   double min_swing_peak_dps = 50.0;   ///< absolute floor of the mid-swing peak of ω [deg/s]
-  double relative_swing_peak = 0.3;   ///< of the median of the last 5 accepted peaks
+  double relative_swing_peak = 0.3;   ///< of the median of the last 5 swings' peaks
   double min_swing_deg = 20.0;        ///< forward shank rotation ∫ω dt over the swing [deg]
   double min_swing_s = 0.08;          ///< duration of the ω > 0 run [s]
   double max_swing_s = 1.5;
@@ -72,7 +73,8 @@ struct GaitParams {
   double min_stride_s = 0.4;          ///< plausible stride times [s]
   double max_stride_s = 2.5;
   /// A stride longer than this × the median of the side's last 5 plausible strides, or shorter
-  /// than it ÷ this, is rejected: a missed or a spurious heel strike (needs 3 earlier strides).
+  /// than it ÷ this, is rejected: a missed or a spurious heel strike (needs 3 earlier strides;
+  /// they are forgotten after a pause longer than max_stride_s).
   double max_stride_ratio = 1.6;
   std::size_t max_cycles = 50;        ///< strides kept per side (the most recent)
   std::size_t max_cycle_frames = 512; ///< frames buffered per side (≥ max_stride_s × frame rate)
@@ -98,7 +100,7 @@ class HeelStrikeDetector {
  private:
   void sample(double t, double w, std::optional<std::int64_t>& out);
   void strike(double t, std::optional<std::int64_t>& out);
-  bool accept_swing(double duration_s) const;
+  bool is_swing(double duration_s) const;  // the absolute criteria
   double peak_reference() const;
 
   GaitParams p_;
@@ -123,7 +125,7 @@ class HeelStrikeDetector {
   double wm1_t_ = 0.0, wm1_ = 0.0;  // the sample before t0_ (parabolic refinement)
   bool have_wm1_ = false;
   std::optional<double> last_strike_;
-  std::array<double, 5> peaks_{};  // last accepted peaks (ring)
+  std::array<double, 5> peaks_{};  // last swings' peaks (ring)
   std::size_t peaks_n_ = 0;
   std::size_t restarts_ = 0;
 };
