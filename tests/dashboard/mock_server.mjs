@@ -23,9 +23,14 @@ const SUBPROTOCOL = "foxglove.websocket.v1";
 const VERSION = "0.0.0-mock";
 
 // ---- options -------------------------------------------------------------------------------
+// Faults to show that the browser test can fail (page_mock_test.sh --faults): connections with
+// the operator token (the page) get other values than those without (the test's observer).
+//   plot: left knee isb_first_deg + 1e-6 deg; avatar: world_p_segment.x + 1e-5 m;
+//   token: commands from read-only connections are carried out.
+const FAULTS = ["plot", "avatar", "token"];
 function parseArgs(argv) {
   const o = { port: 8765, static: null, subjects: 1, token: null, rate: 40, stopSensor: null, stopAt: 5,
-              bind: "127.0.0.1" };
+              bind: "127.0.0.1", faults: new Set() };
   for (let i = 0; i < argv.length; i++) {
     const a = argv[i];
     const next = () => {
@@ -42,9 +47,15 @@ function parseArgs(argv) {
       const [s, id] = next().split(":").map(Number);
       o.stopSensor = { subject: s, sensor: id };
     } else if (a === "--stop-at") o.stopAt = Number(next());
+    else if (a === "--fault") {
+      for (const f of next().split(",")) {
+        if (!FAULTS.includes(f)) throw new Error(`--fault: one of ${FAULTS.join(",")}`);
+        o.faults.add(f);
+      }
+    }
     else if (a === "--help" || a === "-h") {
       console.log("usage: mock_server.mjs [--port P] [--bind ADDR] --static DIR [--subjects N] [--token T] " +
-                  "[--rate HZ] [--stop-sensor SUBJECT:SENSOR --stop-at SECONDS]");
+                  "[--rate HZ] [--stop-sensor SUBJECT:SENSOR --stop-at SECONDS] [--fault " + FAULTS.join(",") + "]");
       process.exit(0);
     } else throw new Error(`unknown option ${a}`);
   }
@@ -233,10 +244,14 @@ function sendTo(client, topic, tNs, payload) {
   client.ws.send(frame(subId, tNs, payload));
 }
 const anySubscribed = (topic) => [...clients].some((c) => c.byChannel.has(CHANNEL[topic].id));
-function publish(topic, tNs, payloadOrFn) {
+function publish(topic, tNs, payloadOrFn, operatorPayloadFn = null) {
   if (!anySubscribed(topic)) return;
   const payload = typeof payloadOrFn === "function" ? payloadOrFn() : payloadOrFn;
-  for (const c of clients) sendTo(c, topic, tNs, payload);
+  let operatorPayload = null;
+  for (const c of clients) {
+    if (operatorPayloadFn !== null && c.operator) sendTo(c, topic, tNs, (operatorPayload ??= operatorPayloadFn()));
+    else sendTo(c, topic, tNs, payload);
+  }
 }
 const json = (obj) => Buffer.from(JSON.stringify(obj, (_, v) => (typeof v === "bigint" ? v.toString() : v)));
 
@@ -267,7 +282,7 @@ function onClientMessage(client, channelId, data) {
     status(client, 2, `unknown client channel ${channelId}`);
     return;
   }
-  if (!client.operator) {
+  if (!client.operator && !opt.faults.has("token")) {
     // Read-only: the message is dropped (its advertise was refused already).
     event("command_refused", null, "", null, `read-only connection: message on ${channel.topic} dropped`);
     return;
@@ -422,6 +437,7 @@ function onConnection(ws, req) {
       for (const ch of m.channels ?? []) {
         if (!operator) {
           status(client, 2, `read-only: this connection has no operator token; ${ch.topic} refused`);
+          if (opt.faults.has("token")) client.adverts.set(ch.id, ch);
           continue;
         }
         if (ch.encoding !== "json" || (ch.topic !== "/twistmocap/command" && ch.topic !== "/twistmocap/dashboard/control")) {
@@ -465,6 +481,13 @@ function skeletonOf(subject, tNs) {
     first_sample_publish_stamp_ns: tNs, fusion_publish_stamp_ns: nowNs(),
     fusion_state: subject.state, calibrated: subject.calibrated, segments, joints,
   };
+}
+
+function faulty(sk) {
+  const f = structuredClone(sk);
+  if (opt.faults.has("plot")) f.joints[9].isb_first_deg += 1e-6;
+  if (opt.faults.has("avatar")) for (const s of f.segments) s.world_p_segment.x += 1e-5;
+  return f;
 }
 
 function tfOf(skeleton) {
@@ -515,7 +538,8 @@ function tick(tNs) {
     const sk = skeletonOf(subject, tNs);
     subject.framesPublished += 1n;
     romUpdate(subject, sk);
-    publish("/twistmocap/skeleton", tNs, () => writeSkeleton(sk));
+    publish("/twistmocap/skeleton", tNs, () => writeSkeleton(sk),
+            opt.faults.has("plot") || opt.faults.has("avatar") ? () => writeSkeleton(faulty(sk)) : null);
     publish("/tf", tNs, () => writeTf(tfOf(sk)));
   }
 }
@@ -640,7 +664,8 @@ http.listen(opt.port, opt.bind, () => {
   console.log(`dashboard: http://${opt.bind}:${port}/#token=${opt.token}`);
   console.log(`read-only: http://${opt.bind}:${port}/`);
   console.log(`mock: ${opt.subjects} subject(s) at ${opt.rate} Hz` +
-              (opt.stopSensor ? `, sensor ${opt.stopSensor.subject}:${opt.stopSensor.sensor} stops at ${opt.stopAt} s` : ""));
+              (opt.stopSensor ? `, sensor ${opt.stopSensor.subject}:${opt.stopSensor.sensor} stops at ${opt.stopAt} s` : "") +
+              (opt.faults.size ? `, FAULTS ${[...opt.faults].join(",")}` : ""));
   // Frames on an absolute schedule (setInterval drifts): frame k at t0 + k / rate.
   const periodNs = BigInt(Math.round(1e9 / opt.rate));
   let k = 0n;
