@@ -36,13 +36,14 @@ const HELP = `usage: dashboard_browser_test.mjs URL [options]
   --calibrate-timeout S   wait for the new Calibration (default 30)
   --token-wait S          how long a refused command must not produce a Calibration (default 4)
   --perf-seconds S        perf window (default 10)
+  --server-pid PID        report this process's CPU and memory over the perf window (the dashboard server)
   --artifacts DIR         screenshots, console log, summary.json, the browser profile (default ./dashboard-artifacts)
   --timeout S             bound on the whole run (default 120)`;
 
 function parseArgs(argv) {
   const o = { url: null, checks: ALL_CHECKS.filter((c) => c !== "stale"), subjects: [1], subject: null, frames: 8,
               staleSensor: null, staleWait: 40, samplePeriodMs: null, procedure: "npose", holdS: null,
-              calibrateTimeout: 30, tokenWait: 4, perfSeconds: 10, artifacts: "dashboard-artifacts", timeout: 120 };
+              calibrateTimeout: 30, tokenWait: 4, perfSeconds: 10, serverPid: null, artifacts: "dashboard-artifacts", timeout: 120 };
   for (let i = 0; i < argv.length; i++) {
     const a = argv[i];
     const v = () => {
@@ -78,6 +79,7 @@ function parseArgs(argv) {
     else if (a === "--calibrate-timeout") o.calibrateTimeout = num(a);
     else if (a === "--token-wait") o.tokenWait = num(a);
     else if (a === "--perf-seconds") o.perfSeconds = num(a);
+    else if (a === "--server-pid") o.serverPid = Math.round(num(a));
     else if (a === "--artifacts") o.artifacts = v();
     else if (a === "--timeout") o.timeout = num(a);
     else if (a.startsWith("--")) throw new Error(`unknown option ${a}`);
@@ -476,13 +478,35 @@ async function checkToken(page) {
              `wrong token read-only too; read-only page has the banner and ${disabled.join(", ")} disabled`);
 }
 
+/// utime + stime (s) and RSS (MiB) of a process, from /proc (null if it is gone).
+function processUsage(pid) {
+  try {
+    const stat = readFileSync(`/proc/${pid}/stat`, "utf8");
+    const f = stat.slice(stat.lastIndexOf(")") + 2).split(" ");
+    const ticks = 100;  // USER_HZ on Linux
+    const status = readFileSync(`/proc/${pid}/status`, "utf8");
+    const rss = Number(/VmRSS:\s+(\d+)/.exec(status)?.[1] ?? NaN) / 1024;
+    return { cpu_s: (Number(f[11]) + Number(f[12])) / ticks, rss_mib: rss };
+  } catch {
+    return null;
+  }
+}
+
 async function checkPerf(page) {
   const s = opt.subject;
   await hook(page, () => window.twistmocap.resetPerf());
   const before = await hook(page, (id) => window.twistmocap.plotted(id), s);
+  const lastSeqBefore = [...(frames.get(s)?.keys() ?? [])].pop();
+  const usage0 = opt.serverPid ? processUsage(opt.serverPid) : null;
+  const t0 = wallMs();
   await sleep(opt.perfSeconds * 1000);
   const p = await hook(page, () => window.twistmocap.perf());
   const after = await hook(page, (id) => window.twistmocap.plotted(id), s);
+  const seconds = (wallMs() - t0) / 1000;
+  const usage1 = opt.serverPid ? processUsage(opt.serverPid) : null;
+  const server = usage0 && usage1 ? { cpu_pct: (100 * (usage1.cpu_s - usage0.cpu_s)) / seconds, rss_mib: usage1.rss_mib } : null;
+  const lastSeqAfter = [...(frames.get(s)?.keys() ?? [])].pop();
+  const publishedHz = lastSeqBefore && lastSeqAfter ? (Number(lastSeqAfter) - Number(lastSeqBefore)) / seconds : null;
   const lat = p?.latency_ms ?? {};
   const problems = [];
   if (!p || !(p.frames > 0)) problems.push(`no frames rendered in ${opt.perfSeconds} s: ${JSON.stringify(p)}`);
@@ -494,9 +518,11 @@ async function checkPerf(page) {
   report("perf", problems.length === 0,
          `${problems.length ? problems.join("; ") + "; " : ""}${opt.perfSeconds} s: ${p?.frames} frames, fps p50 ${fmt(p?.fps_p50)} ` +
          `min(1 s) ${fmt(p?.fps_min_1s)}, render p50 ${fmt(p?.render_ms_p50, 2)} ms, sample → pixels p50 ${fmt(lat.p50)} ms ` +
-         `p99 ${fmt(lat.p99)} ms (n ${lat.n})`,
+         `p99 ${fmt(lat.p99)} ms (n ${lat.n}); subject ${s} published at ${fmt(publishedHz)} Hz` +
+         (server ? `; server CPU ${fmt(server.cpu_pct)} % RSS ${fmt(server.rss_mib)} MiB` : ""),
          { frames: p?.frames, fps_p50: p?.fps_p50, fps_min_1s: p?.fps_min_1s, render_ms_p50: p?.render_ms_p50,
-           latency_ms_p50: lat.p50, latency_ms_p99: lat.p99, latency_n: lat.n });
+           latency_ms_p50: lat.p50, latency_ms_p99: lat.p99, latency_n: lat.n, published_hz: publishedHz,
+           server_cpu_pct: server?.cpu_pct ?? null, server_rss_mib: server?.rss_mib ?? null });
 }
 
 async function checkScreenshot(page) {

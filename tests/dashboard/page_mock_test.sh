@@ -77,7 +77,7 @@ set +e
 timeout 150 node "$here/dashboard_browser_test.mjs" "$url" \
   --checks load,plot,avatar,calibrate,token,stale,perf,screenshot \
   --subjects "$subject_list" --subject 1 --stale-sensor "$stale_subject:$stale_sensor" --stale-wait 30 \
-  --procedure npose --hold-s 1 --perf-seconds 5 --artifacts "$artifacts" --timeout 120 "${driver_args[@]}"
+  --procedure npose --hold-s 1 --perf-seconds 5 --server-pid "$mock_pid" --artifacts "$artifacts" --timeout 120 "${driver_args[@]}"
 rc=$?
 set -e
 echo "page_mock_test: driver exit $rc, artefacts in $artifacts"
