@@ -45,10 +45,8 @@ export function createAvatar(container, { onNeedRender }) {
   const controls = new OrbitControls(camera, renderer.domElement);
   controls.target.set(0, 0, 0.9);
   controls.enableDamping = false;
-  controls.addEventListener("change", () => {
-    userMoved = true;
-    onNeedRender();
-  });
+  controls.addEventListener("start", () => (userMoved = true)); // the user's drag or wheel
+  controls.addEventListener("change", () => onNeedRender());
   controls.update();
 
   scene.add(new THREE.HemisphereLight("#ffffff", "#8a8f99", 2.2));
@@ -70,12 +68,16 @@ export function createAvatar(container, { onNeedRender }) {
   grid.visible = axes.visible = !dbgOff.has("grid");
   const colors = Object.fromEntries(VALIDITY.map((v) => [v, new THREE.Color(VALIDITY_COLOR[v])]));
 
-  const labels = h("div", "avatar-labels");
+  // Name tags: drawn on a 2D canvas over the 3D one (moving DOM elements every frame would make
+  // Chromium re-layerize the whole page each frame).
+  const labels = document.createElement("canvas");
+  labels.className = "avatar-labels";
   container.append(labels);
+  const lctx = labels.getContext("2d");
 
   // Per subject slot: what is currently set on the instances (for the test hooks).
   const slots = new Map(); // subject id → slot
-  let mode = "side"; // "side" | "centred" | "world"
+  let mode = "side"; // "side" (each subject over its own slot) | "world" (world positions)
 
   // scratch objects, reused every frame
   const p = new THREE.Vector3(), tip = new THREE.Vector3(), dir = new THREE.Vector3();
@@ -93,7 +95,6 @@ export function createAvatar(container, { onNeedRender }) {
         state: new Array(SEG).fill("invalid"),
         everValid: new Array(SEG).fill(false),
         seq: "",
-        label: labels.appendChild(h("div", "avatar-label")),
       };
       slots.set(id, slot);
     }
@@ -107,11 +108,13 @@ export function createAvatar(container, { onNeedRender }) {
     const slot = slotFor(sub.id, index);
     const segs = sub.model?.segments;
     const base = index * SEG;
-    if (mode === "side") off.set(0, -index * SPACING_M, 0);
-    else if (mode === "centred" && sk && sk.segments[0].valid) {
+    if (mode === "world") off.set(0, 0, 0);
+    else if (sk && sk.segments[0].valid) {
+      // side by side: the pelvis above its slot on the floor (walking turns into a treadmill)
       const pp = sk.segments[0].world_p_segment;
       off.set(-pp.x, -index * SPACING_M - pp.y, 0);
-    } else if (mode === "world") off.set(0, 0, 0);
+    } else if (slot.offX !== undefined && slot.index === index) off.set(slot.offX, slot.offY, 0);
+    else off.set(0, -index * SPACING_M, 0);
     for (let i = 0; i < SEG; i++) {
       const seg = sk?.segments[i];
       const model = segs?.[i];
@@ -133,7 +136,7 @@ export function createAvatar(container, { onNeedRender }) {
         slot.origin[j] = p.x; slot.origin[j + 1] = p.y; slot.origin[j + 2] = p.z;
         slot.tip[j] = tip.x; slot.tip[j + 1] = tip.y; slot.tip[j + 2] = tip.z;
         slot.everValid[i] = true;
-        writeSegment(index, slot, i, r * 0.55);
+        writeSegment(index, slot, i, r * 0.7);
       } else if (!slot.everValid[i]) {
         bones.hide(base + i);
         balls.hide(index * BALLS + i);
@@ -141,7 +144,7 @@ export function createAvatar(container, { onNeedRender }) {
       } else {
         // invalid now: hold the last pose drawn (re-offset in case the row changed), coloured invalid
         const r = model?.radius_m ?? DEFAULT_TIPS[i][1];
-        writeSegment(index, slot, i, r * 0.55);
+        writeSegment(index, slot, i, r * 0.7);
       }
       if (slot.state[i] !== state || slot.colorIndex !== index) {
         slot.state[i] = state;
@@ -169,15 +172,17 @@ export function createAvatar(container, { onNeedRender }) {
     if (TIP_BALL[i] >= 0) balls.place(index * BALLS + TIP_BALL[i], tip, qs, rb, rb, rb);
   }
 
+  /** Look at the row of subjects from the front (+x), a little from their left and above. */
   function fitCamera(n) {
     if (userMoved) return;
     const mid = mode === "world" ? 0 : (-(n - 1) * SPACING_M) / 2;
-    const span = Math.max(2.2, n * SPACING_M);
-    controls.target.set(0, mid, 0.9);
-    const d = span / (2 * Math.tan((camera.fov * Math.PI) / 360)) / Math.min(1.6, camera.aspect) + 1.2;
-    camera.position.set(d * 0.82, mid - d * 0.5, 0.9 + d * 0.28);
+    const span = Math.max(2.0, n * SPACING_M + 1.4); // metres to fit across
+    const tanHalf = Math.tan((camera.fov * Math.PI) / 360);
+    const d = Math.max(span / (2 * tanHalf * camera.aspect), 2.1 / (2 * tanHalf)) + 0.5;
+    controls.target.set(0, mid, 0.85);
+    grid.position.set(0, Math.round(mid), 0);
+    camera.position.set(d * 0.93, mid + d * 0.22, 0.85 + d * 0.3);
     controls.update();
-    userMoved = false;
   }
 
   let lastCount = -1;
@@ -198,25 +203,32 @@ export function createAvatar(container, { onNeedRender }) {
     },
     render(subjects) {
       renderer.render(scene, camera);
-      // name tags above the heads (DOM, positioned by projection; text only changes on new subjects)
-      const w = renderer.domElement.clientWidth, hgt = renderer.domElement.clientHeight;
+      // name tags above the heads
+      const w = labels.width, hgt = labels.height;
+      lctx.clearRect(0, 0, w, hgt);
+      lctx.font = "600 12px system-ui, sans-serif";
+      lctx.textAlign = "center";
       for (let k = 0; k < subjects.length && k < MAX_SUBJECTS; k++) {
         const slot = slots.get(subjects[k].id);
         if (!slot) continue;
-        const label = `S${subjects[k].id}`;
-        if (slot.label.textContent !== label) slot.label.textContent = label;
         if (slot.everValid[2]) proj.set(slot.tip[6] + slot.offX, slot.tip[7] + slot.offY, slot.tip[8] + 0.12);
         else proj.set(slot.offX, slot.offY, 2.0);
         proj.project(camera);
+        if (proj.z >= 1) continue;
         const x = (proj.x * 0.5 + 0.5) * w, y = (-proj.y * 0.5 + 0.5) * hgt;
-        slot.label.style.transform = `translate(${x.toFixed(0)}px, ${y.toFixed(0)}px)`;
-        slot.label.style.display = proj.z < 1 ? "" : "none";
+        const text = slot.name ?? (slot.name = `S${subjects[k].id}`);
+        lctx.fillStyle = "rgba(255,255,255,0.85)";
+        lctx.fillRect(x - 14, y - 13, 28, 16);
+        lctx.fillStyle = "#17324d";
+        lctx.fillText(text, x, y);
       }
     },
     resize() {
       const w = container.clientWidth, hgt = container.clientHeight;
       if (w === 0 || hgt === 0) return;
       renderer.setSize(w, hgt, true);
+      labels.width = w;
+      labels.height = hgt;
       camera.aspect = w / hgt;
       camera.updateProjectionMatrix();
       if (lastCount > 0) fitCamera(lastCount);
@@ -248,10 +260,4 @@ export function createAvatar(container, { onNeedRender }) {
     },
     webgl: renderer.capabilities.isWebGL2 ? "webgl2" : "webgl",
   };
-}
-
-function h(tag, cls) {
-  const el = document.createElement(tag);
-  el.className = cls;
-  return el;
 }

@@ -28,6 +28,7 @@ export function createHealth(root) {
   const rows = new Map(); // "sub-sensor" → row
   const staleAt = new Map();
   const states = new Map();
+  let lastNumbers = -1e9, pendingNumbers = true;
 
   function rowFor(sid, sensorId, segIndex) {
     const key = `${sid}-${sensorId}`;
@@ -82,7 +83,10 @@ export function createHealth(root) {
         for (const sub of store.subjects.values()) discover(sub);
       }
       const onlyFocus = filter.value === "focus";
-      const numbers = store.dirty.status || store.dirty.sensors || store.dirty.model;
+      // the numbers at most twice a second: a 150-row table relaid out at 25 Hz costs frames
+      const numbers = (store.dirty.status || store.dirty.sensors || store.dirty.model || pendingNumbers) && now - lastNumbers >= 500;
+      if (store.dirty.status || store.dirty.sensors || store.dirty.model || store.dirty.subjects) pendingNumbers = true;
+      if (numbers) { lastNumbers = now; pendingNumbers = false; }
       for (const r of rows.values()) {
         const sub = store.subjects.get(r.sid);
         const st = stateOf(sub, r, now);
@@ -95,7 +99,8 @@ export function createHealth(root) {
           else if (st === "alive") staleAt.delete(key);
         }
         if (!numbers) continue;
-        r.el.hidden = onlyFocus && r.sid !== store.focus;
+        const hide = onlyFocus && r.sid !== store.focus;
+        if (r.el.hidden !== hide) r.el.hidden = hide;
         const seg = SEGMENTS[r.segIndex];
         setText(r.cells[2], seg ? titleCase(seg) : "—");
         const js = sub.sensors?.sensors?.find((s) => s.sensor_id === r.sensorId);
@@ -105,8 +110,9 @@ export function createHealth(root) {
         setText(r.cells[6], hs ? String(hs.received) : js ? String(js.received) : "—");
         const rej = hs ? hs.rejected_nan + hs.rejected_non_unit + hs.rejected_sequence + hs.rejected_future_stamp : null;
         setText(r.cells[7], rej == null ? "—" : String(rej));
-        r.cells[7].classList.toggle("bad", rej != null && rej > 0n);
-        if (hs) r.cells[7].title = `NaN ${hs.rejected_nan} · non-unit ${hs.rejected_non_unit} · sequence ${hs.rejected_sequence} · future stamp ${hs.rejected_future_stamp}`;
+        const bad = rej != null && rej > 0n;
+        if (r.cells[7].classList.contains("bad") !== bad) r.cells[7].classList.toggle("bad", bad);
+        if (hs) setAttr(r.cells[7], "title", `NaN ${hs.rejected_nan} · non-unit ${hs.rejected_non_unit} · sequence ${hs.rejected_sequence} · future stamp ${hs.rejected_future_stamp}`);
         setText(r.cells[8], hs ? String(hs.deadline_missed) : "—");
         const flags = js?.filter_flags ?? hs?.filter_flags;
         const fkey = flags == null ? "" : String(flags);

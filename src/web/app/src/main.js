@@ -125,6 +125,8 @@ if (OFF.has("debug")) window.__twistmocapAvatar = avatar;
 
 const ro = new ResizeObserver(() => {
   avatar?.resize();
+  // draw now: a resized canvas is blank until drawn again (and a screenshot may come first)
+  if (avatar) avatar.render(store.order.map((id) => store.subjects.get(id)));
   plots.resize();
   gait.resize($("gait").clientWidth);
   needRender = true;
