@@ -6,11 +6,13 @@ PKGS=(
   build-essential cmake ninja-build pkg-config ccache
   libeigen3-dev libyaml-cpp-dev libcli11-dev libhdf5-dev nlohmann-json3-dev libfmt-dev
   libzstd-dev liblz4-dev
+  libwebsocketpp-dev libasio-dev
   libgtest-dev libgmock-dev libbenchmark-dev liborocos-kdl-dev libtinyxml2-dev liburdfdom-dev
   libfastrtps-dev libfastcdr-dev fastddsgen default-jre-headless fastdds-tools
   cyclonedds-dev cyclonedds-tools
   iproute2
   tcpdump tshark
+  chromium
 )
 missing=()
 for p in "${PKGS[@]}"; do

@@ -14,6 +14,7 @@ endfunction()
 
 add_subdirectory(unit)
 add_subdirectory(web)
+add_subdirectory(dashboard)
 add_subdirectory(dds)
 add_subdirectory(nodes)
 add_subdirectory(bench)

@@ -15,6 +15,8 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
+#include <thread>
 #include <map>
 #include <optional>
 #include <stdexcept>
@@ -61,6 +63,9 @@ struct DemoOptions {
   bool quiet = false;
   double min_range_deg = 10.0;
   std::string record;  ///< --record: the session file (empty: none)
+  bool dashboard = false;  ///< --dashboard: also the web dashboard; the motion loops until Ctrl-C
+  int dashboard_port = 8765;
+  std::string dashboard_bind = "127.0.0.1";
 };
 
 struct Recorded {
@@ -199,12 +204,15 @@ int run_demo(const DemoOptions& o) {
   };
   auto participant = bus::make_participant(bo);
   Recording rec;
+  std::int64_t first_pass_end_ns = 0;  // set once the epoch is known, before the IMU starts
   bus::ReaderOptions<bus::Skeleton> ro;
   ro.qos = bus::QosProfile::SkeletonReliable;
   ro.on_sample = [&](const bus::Skeleton& k) {
     const std::int64_t now = nodes::realtime_ns();
     wake.update([&] {
-      rec.frames.push_back({k.frame_stamp_ns, k.calibrated, k});
+      // With --dashboard the motion loops for as long as the clinician watches: the accuracy
+      // table needs the first pass only, so later frames are counted, not kept.
+      if (!first_pass_end_ns || k.frame_stamp_ns <= first_pass_end_ns) rec.frames.push_back({k.frame_stamp_ns, k.calibrated, k});
       rec.stats.add(k.frame_sequence, now, now - k.first_sample_publish_stamp_ns);
       rec.last_stamp_ns = std::max(rec.last_stamp_ns, k.frame_stamp_ns);
     });
@@ -240,20 +248,50 @@ int run_demo(const DemoOptions& o) {
   ChildProcess fusion(fusion_args, {ChildProcess::Output::File, log_dir + "/fusion.log", {}});
   // Motion time 0 two seconds from now, on a frame tick: every process has discovered the
   // others by then, and the recorder knows which motion time each frame stamp is.
+  ChildProcess dashboard;
+  if (o.dashboard) {
+    const std::string url_file = log_dir + "/dashboard.url";
+    dashboard = ChildProcess(with_bus({exe, "dashboard", "--dds", ve, "--bind", o.dashboard_bind, "--port",
+                                       std::to_string(o.dashboard_port), "--url-file", url_file, "--record-dir",
+                                       log_dir + "/sessions", "--quiet"}),
+                             {ChildProcess::Output::File, log_dir + "/dashboard.log", {}});
+    std::string url;
+    for (int i = 0; i < 100 && url.empty(); ++i) {
+      if (dashboard.poll()) break;
+      std::ifstream f(url_file);
+      std::getline(f, url);
+      if (url.empty()) std::this_thread::sleep_for(50ms);
+    }
+    if (url.empty()) {
+      fmt::print(stderr, "twistmocap demo: the dashboard did not start (port {} in use?); see {}/dashboard.log\n",
+                 o.dashboard_port, log_dir);
+      return 1;
+    }
+    fmt::print("  dashboard: open {} in a browser (operator link: it may calibrate and record)\n"
+               "  the motion repeats until Ctrl-C; the accuracy table is of its first pass\n\n",
+               url);
+    std::fflush(stdout);
+  }
   const std::int64_t epoch = (nodes::realtime_ns() / kFramePeriodNs + 80) * kFramePeriodNs;
+  if (o.dashboard)
+    wake.update([&] { first_pass_end_ns = epoch + static_cast<std::int64_t>((duration_s + 1.0) * 1e9); });
   ChildProcess echo;
   if (!o.quiet) {
-    echo = ChildProcess(with_bus({exe, "echo", "--dds", ve, "--duration", std::to_string(static_cast<int>(duration_s + 6))}),
-                        {ChildProcess::Output::Inherit, {}, {}});
+    std::vector<std::string> echo_args = {exe, "echo", "--dds", ve};
+    if (!o.dashboard) echo_args.insert(echo_args.end(), {"--duration", std::to_string(static_cast<int>(duration_s + 6))});
+    echo = ChildProcess(with_bus(echo_args), {ChildProcess::Output::Inherit, {}, {}});
   }
-  ChildProcess imu(with_bus({exe, "imu", "--dds", vi, "--motion", o.motion, "--source", source, "--noise", o.noise,
-                             "--placement", placement, "--seed", std::to_string(o.seed), "--epoch-ns",
-                             std::to_string(epoch), "--quiet"}),
-                   {ChildProcess::Output::File, log_dir + "/imu.log", {}});
+  std::vector<std::string> imu_args = {exe, "imu", "--dds", vi, "--motion", o.motion, "--source", source, "--noise",
+                                       o.noise, "--placement", placement, "--seed", std::to_string(o.seed),
+                                       "--epoch-ns", std::to_string(epoch), "--quiet"};
+  if (o.dashboard) imu_args.push_back("--loop");
+  ChildProcess imu(with_bus(imu_args), {ChildProcess::Output::File, log_dir + "/imu.log", {}});
 
-  // Until the IMU process has played the motion (or the fusion process died, or a signal).
+  // Until the IMU process has played the motion (or the fusion process died, or a signal); with
+  // the dashboard until a signal.
   std::optional<int> imu_rc, fusion_rc;
-  wake.wait_until(std::chrono::steady_clock::now() + std::chrono::duration<double>(duration_s + 30.0), [&] {
+  const double run_s = o.dashboard ? 7.0 * 24 * 3600 : duration_s + 30.0;
+  wake.wait_until(std::chrono::steady_clock::now() + std::chrono::duration<double>(run_s), [&] {
     imu_rc = imu.poll();
     fusion_rc = fusion.poll();
     return imu_rc || fusion_rc;
@@ -271,6 +309,7 @@ int run_demo(const DemoOptions& o) {
   imu.stop();
   echo.stop();
   fusion.stop();
+  dashboard.stop();
   if (recorder) {
     recorder->stop();
     recorder->join();
@@ -289,7 +328,7 @@ int run_demo(const DemoOptions& o) {
   }
   const std::size_t shown = print_accuracy(*motion, rec, epoch, o.min_range_deg, log_dir);
   print_latency(rec.stats, log_dir);
-  return (shown > 0 && !wake.stop_requested()) ? 0 : 1;
+  return (shown > 0 && (o.dashboard || !wake.stop_requested())) ? 0 : 1;
 }
 
 }  // namespace
@@ -330,6 +369,14 @@ void register_demo(CLI::App& app, int& exit_code) {
              kDiscoveryNames, bus::name(o->discovery));
   sub->add_option("--interface", o->interface_address, "IPv4 address of the interface (subnet discovery)");
   sub->add_flag("--quiet", o->quiet, "No live view, only the final tables");
+  sub->add_flag("--dashboard", o->dashboard,
+                "Also run the web dashboard (docs/dashboard.md) and print its link; the motion then repeats "
+                "until Ctrl-C");
+  sub->add_option("--dashboard-port", o->dashboard_port, "The dashboard's TCP port")
+      ->check(CLI::Range(1, 65535))
+      ->capture_default_str();
+  sub->add_option("--dashboard-bind", o->dashboard_bind, "The dashboard's address (default loopback only)")
+      ->capture_default_str();
   sub->add_option("--record", o->record,
                   "Also record every topic of the run to this session file (.mcap, docs/recording.md)");
   sub->callback([o, &exit_code] { exit_code = guarded("demo", [&] { return run_demo(*o); }); });

@@ -22,3 +22,30 @@ endforeach()
 # One browser at a time: the host has 2 cores and the frame-rate figures would suffer.
 set_tests_properties(${_tests} PROPERTIES LABELS "dashboard;browser" SKIP_RETURN_CODE 77 TIMEOUT 200
                      RESOURCE_LOCK browser)
+
+# On live data: real IMU, fusion and dashboard processes (live_dashboard_test.sh), one subject
+# walking per vendor and across vendors, and ten subjects for the frame-rate figures. Serial: the
+# stale check's 100 ms and the frame rate are measured, and 2 cores are all there is.
+set(_live)
+foreach(spec "fastdds;fastdds;fastdds;121" "cyclone;cyclone;cyclone;122" "fastdds;cyclone;fastdds;123")
+  list(GET spec 0 vi)
+  list(GET spec 1 vf)
+  list(GET spec 2 vd)
+  list(GET spec 3 domain)
+  if(vi STREQUAL vf)
+    set(name dashboard_live_${vi})
+  else()
+    set(name dashboard_live_cross_vendor)
+  endif()
+  add_test(NAME ${name}
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/live_dashboard_test.sh --exe $<TARGET_FILE:twistmocap>
+                   --domain ${domain} --imu-dds ${vi} --fusion-dds ${vf} --dashboard-dds ${vd}
+                   --artifacts ${CMAKE_CURRENT_BINARY_DIR}/${name})
+  list(APPEND _live ${name})
+endforeach()
+add_test(NAME dashboard_live_10_subjects
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/live_dashboard_test.sh --exe $<TARGET_FILE:twistmocap>
+                 --domain 124 --subjects 10 --artifacts ${CMAKE_CURRENT_BINARY_DIR}/dashboard_live_10_subjects)
+list(APPEND _live dashboard_live_10_subjects)
+set_tests_properties(${_live} PROPERTIES LABELS "dashboard;browser;dds;process" SKIP_RETURN_CODE 77 TIMEOUT 300
+                     RUN_SERIAL TRUE)

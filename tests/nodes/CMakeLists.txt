@@ -1,3 +1,4 @@
+find_package(nlohmann_json 3 REQUIRED)
 # Node tests: real participants on loopback (discovery localhost), each executable on its own
 # domain id in 150–199 (the bus tests use 100–149), and unique topic names per test case.
 # The user's vendor config is ignored.
@@ -70,3 +71,7 @@ set_tests_properties(nodes_ros2_bridge_cli_test PROPERTIES LABELS "dds;cli" TIME
   ENVIRONMENT_MODIFICATION "FASTRTPS_DEFAULT_PROFILES_FILE=unset:")
 # tf / joint_states conversions allocate nothing per frame (own binary: it replaces operator new).
 twistmocap_unit_test(nodes_ros2_no_alloc_test SOURCES ros2_no_alloc_test.cpp LIBS twistmocap_nodes)
+
+# The dashboard participant between real participants and a real WebSocket client (domain 155).
+twistmocap_nodes_test(nodes_dashboard_test DOMAIN 155 LABELS "dds;dashboard" SOURCES dashboard_node_test.cpp)
+target_link_libraries(nodes_dashboard_test PRIVATE twistmocap_ws_test_client nlohmann_json::nlohmann_json)

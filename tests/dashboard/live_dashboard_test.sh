@@ -1,0 +1,113 @@
+#!/usr/bin/env bash
+# The dashboard on live data (issue 11): real IMU, fusion and dashboard processes on loopback in
+# an isolated DDS domain, the page in headless Chromium driven by dashboard_browser_test.mjs, which
+# compares what the page shows with what its own Foxglove client receives from the same server.
+#
+#   live_dashboard_test.sh --exe BIN --domain D [--imu-dds V] [--fusion-dds V] [--dashboard-dds V]
+#                          [--subjects N] [--checks LIST] [--artifacts DIR] [--perf-seconds S]
+#
+# One subject walks (the simulator's walking trial, looped: every pass starts with the still
+# N-pose and T-pose, so the guided calibration's poses come round every 25 s). Sensor 11 (left
+# shank) is published by a second IMU process that this script stops once the page is up — the
+# "IMU node stopping it" of the stale check — and starts again after it, so that the calibration
+# that follows has every sensor. With --subjects N > 1 the other subjects walk too (frame-rate
+# figures at N subjects); then the checks default to load,perf,screenshot.
+# Exit 77 (skip) without node, the npm packages of tests/dashboard or /usr/bin/chromium.
+set -euo pipefail
+here="$(cd "$(dirname "$0")" && pwd)"
+exe="" domain="" vi="" vf="" vd="" subjects=1 checks="" artifacts="" perf_s=10
+while [ $# -gt 0 ]; do
+  case "$1" in
+    --exe) exe="$2"; shift 2 ;;
+    --domain) domain="$2"; shift 2 ;;
+    --imu-dds) vi="$2"; shift 2 ;;
+    --fusion-dds) vf="$2"; shift 2 ;;
+    --dashboard-dds) vd="$2"; shift 2 ;;
+    --subjects) subjects="$2"; shift 2 ;;
+    --checks) checks="$2"; shift 2 ;;
+    --artifacts) artifacts="$2"; shift 2 ;;
+    --perf-seconds) perf_s="$2"; shift 2 ;;
+    *) echo "live_dashboard_test: unknown option $1" >&2; exit 2 ;;
+  esac
+done
+[ -x "$exe" ] && [ -n "$domain" ] || { echo "usage: live_dashboard_test.sh --exe BIN --domain D ..." >&2; exit 2; }
+skip() { echo "live_dashboard_test: SKIP: $*"; exit 77; }
+command -v node >/dev/null || skip "no node"
+[ -d "$here/node_modules/playwright-core" ] || skip "no $here/node_modules (npm ci --prefix tests/dashboard)"
+[ -x /usr/bin/chromium ] || skip "no /usr/bin/chromium (Debian package chromium)"
+vi="${vi:-fastdds}" vf="${vf:-$vi}" vd="${vd:-$vf}"
+if [ -z "$checks" ]; then
+  if [ "$subjects" -gt 1 ]; then checks="load,perf,screenshot"; else checks="load,plot,avatar,stale,calibrate,token,perf,screenshot"; fi
+fi
+
+work="$(mktemp -d /tmp/live_dashboard_test.XXXXXX)"
+[ -n "$artifacts" ] || artifacts="$work/artifacts"
+rm -rf "$artifacts" && mkdir -p "$artifacts"
+pids=()
+cleanup() {
+  for p in "${pids[@]}"; do kill "$p" 2>/dev/null || true; done
+  for p in "${pids[@]}"; do
+    for _ in $(seq 50); do kill -0 "$p" 2>/dev/null || break; sleep 0.1; done
+    kill -9 "$p" 2>/dev/null || true
+  done
+  cp "$work"/*.log "$artifacts/" 2>/dev/null || true
+  [ "$artifacts" = "$work/artifacts" ] || rm -rf "$work"
+}
+trap cleanup EXIT
+
+bus=(--domain "$domain")
+# Motion time 0 three seconds from now on a frame tick, the same for every IMU process.
+epoch=$(( ( $(date +%s%N) / 25000000 + 120 ) * 25000000 ))
+imu() {  # imu SUBJECT LOG [extra options]
+  local subject="$1" log="$2"; shift 2
+  "$exe" imu --dds "$vi" "${bus[@]}" --subject "$subject" --motion walking --source quaternion --loop \
+    --epoch-ns "$epoch" --quiet "$@" > "$work/$log" 2>&1 &
+  pids+=($!)
+}
+
+"$exe" fusion --dds "$vf" "${bus[@]}" --quiet > "$work/fusion.log" 2>&1 &
+pids+=($!)
+"$exe" dashboard --dds "$vd" "${bus[@]}" --port 0 --url-file "$work/url" --record-dir "$work/sessions" \
+  > "$work/dashboard.log" 2>&1 &
+dashboard_pid=$!
+pids+=($dashboard_pid)
+imu 1 imu1.log --only-sensors 1-10 --only-sensors 12-15
+imu 1 imu1_sensor11.log --only-sensors 11
+shank_pid=${pids[-1]}
+for s in $(seq 2 "$subjects"); do imu "$s" "imu$s.log"; done
+
+for _ in $(seq 100); do [ -s "$work/url" ] && break; kill -0 "$dashboard_pid" 2>/dev/null || break; sleep 0.1; done
+[ -s "$work/url" ] || { cat "$work/dashboard.log"; echo "live_dashboard_test: FAIL: the dashboard did not start"; exit 1; }
+url="$(head -1 "$work/url")"
+echo "live_dashboard_test: $subjects subject(s), imu $vi → fusion $vf → dashboard $vd, domain $domain, $url"
+
+set +e
+timeout 280 node "$here/dashboard_browser_test.mjs" "$url" --checks "$checks" \
+  --subjects "$(seq -s, 1 "$subjects")" --subject 1 --stale-sensor 1:11 --sample-period-ms 25 --stale-wait 30 \
+  --procedure npose --hold-s 1 --calibrate-timeout 75 --perf-seconds "$perf_s" --server-pid "$dashboard_pid" \
+  --artifacts "$artifacts" --timeout 260 > "$work/driver.out" 2>&1 &
+driver=$!
+# Follow the driver: stop the shank's IMU process once the checks before 'stale' are done (or at
+# once when 'stale' is the first), start it again after 'stale'.
+stopped=0 restarted=0
+want=""  # the check the driver runs just before 'stale' (its order: load, plot, avatar, stale, …)
+for c in load plot avatar; do [[ ",$checks," == *",$c,"* ]] && want="$c"; done
+while kill -0 "$driver" 2>/dev/null; do
+  if [ "$stopped" = 0 ] && [[ ",$checks," == *",stale,"* ]] &&
+     { [ -z "$want" ] || grep -qE "^(PASS|FAIL) $want:" "$work/driver.out"; }; then
+    kill -TERM "$shank_pid" 2>/dev/null
+    stopped=1
+    echo "live_dashboard_test: stopped the IMU process of sensor 1:11 (pid $shank_pid)"
+  fi
+  if [ "$stopped" = 1 ] && [ "$restarted" = 0 ] && grep -qE '^(PASS|FAIL) stale' "$work/driver.out"; then
+    imu 1 imu1_sensor11_again.log --only-sensors 11
+    restarted=1
+    echo "live_dashboard_test: started sensor 1:11 again"
+  fi
+  sleep 0.05
+done
+wait "$driver"
+rc=$?
+set -e
+cat "$work/driver.out"
+exit $rc
