@@ -49,3 +49,9 @@ add_test(NAME dashboard_live_10_subjects
 list(APPEND _live dashboard_live_10_subjects)
 set_tests_properties(${_live} PROPERTIES LABELS "dashboard;browser;dds;process" SKIP_RETURN_CODE 77 TIMEOUT 300
                      RUN_SERIAL TRUE)
+
+# `twistmocap demo --dashboard` (domain 125, port 8797).
+add_test(NAME dashboard_demo
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/demo_dashboard_test.sh $<TARGET_FILE:twistmocap> 8797 125)
+set_tests_properties(dashboard_demo PROPERTIES LABELS "dashboard;dds;process" SKIP_RETURN_CODE 77 TIMEOUT 180
+                     RUN_SERIAL TRUE)

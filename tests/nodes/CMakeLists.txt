@@ -75,3 +75,5 @@ twistmocap_unit_test(nodes_ros2_no_alloc_test SOURCES ros2_no_alloc_test.cpp LIB
 # The dashboard participant between real participants and a real WebSocket client (domain 155).
 twistmocap_nodes_test(nodes_dashboard_test DOMAIN 155 LABELS "dds;dashboard" SOURCES dashboard_node_test.cpp)
 target_link_libraries(nodes_dashboard_test PRIVATE twistmocap_ws_test_client nlohmann_json::nlohmann_json)
+twistmocap_unit_test(nodes_dashboard_messages_test SOURCES dashboard_messages_test.cpp
+  LIBS twistmocap_nodes nlohmann_json::nlohmann_json)
