@@ -623,11 +623,12 @@ async function main() {
   if (!opt.checks.includes("load") && results.load.ok) delete results.load;
   await run("plot", checkPlot);
   await run("avatar", checkAvatar);
-  await run("stale", checkStale);
   await run("calibrate", checkCalibrate);
   await run("token", checkToken);
   await run("perf", checkPerf);
   await run("screenshot", checkScreenshot);
+  // Last: on live data the stopped sensor would spoil a calibration that follows.
+  await run("stale", checkStale);
 }
 
 main().then(() => finish(0), (e) => {

@@ -8,9 +8,9 @@
 #
 # One subject walks (the simulator's walking trial, looped: every pass starts with the still
 # N-pose and T-pose, so the guided calibration's poses come round every 25 s). Sensor 11 (left
-# shank) is published by a second IMU process that this script stops once the page is up — the
-# "IMU node stopping it" of the stale check — and starts again after it, so that the calibration
-# that follows has every sensor. With --subjects N > 1 the other subjects walk too (frame-rate
+# shank) is published by a second IMU process that this script stops for the stale check, the
+# driver's last — the "IMU node stopping it". Before that, the gait view's figures are checked
+# against the simulated walk. With --subjects N > 1 the other subjects walk too (frame-rate
 # figures at N subjects); then the checks default to load,perf,screenshot.
 # Exit 77 (skip) without node, the npm packages of tests/dashboard or /usr/bin/chromium.
 set -euo pipefail
@@ -56,8 +56,9 @@ cleanup() {
 trap cleanup EXIT
 
 bus=(--domain "$domain")
-# Motion time 0 three seconds from now on a frame tick, the same for every IMU process.
-epoch=$(( ( $(date +%s%N) / 25000000 + 120 ) * 25000000 ))
+# Motion time 0 six seconds from now on a frame tick, the same for every IMU process: every
+# participant has discovered the others before the first still poses (the auto-calibration's).
+epoch=$(( ( $(date +%s%N) / 25000000 + 240 ) * 25000000 ))
 imu() {  # imu SUBJECT LOG [extra options]
   local subject="$1" log="$2"; shift 2
   "$exe" imu --dds "$vi" "${bus[@]}" --subject "$subject" --motion walking --source quaternion --loop \
@@ -81,28 +82,64 @@ for _ in $(seq 100); do [ -s "$work/url" ] && break; kill -0 "$dashboard_pid" 2>
 url="$(head -1 "$work/url")"
 echo "live_dashboard_test: $subjects subject(s), imu $vi → fusion $vf → dashboard $vd, domain $domain, $url"
 
+# The gait view's numbers on this walk: the simulator walks with a 1.1 s stride (protocols.cpp),
+# so both sides must show cycles with that stride time (read from the server by our own client).
+gait_probe() {
+  token="${url##*#token=}" hostport="${url#http://}"
+  hostport="${hostport%%/*}"
+  cat > "$work/gait.mjs" <<JS
+import { connectClient } from "$here/fox_client.mjs";
+let last = null;
+await connectClient("ws://$hostport/?token=$token", { topics: ["/twistmocap/dashboard/gait"],
+  onMessage: (topic, g) => { last = g; } });
+const end = Date.now() + 5000;
+while (!last && Date.now() < end) await new Promise((r) => setTimeout(r, 100));
+const s = last?.subjects?.find((x) => x.subject_id === 1);
+const sides = (s?.sides ?? []).map((x) => ({ side: x.side, cycles: x.cycles, stride_s: x.stride_s_mean,
+  cadence: x.cadence_steps_per_min, knee_peak: Math.max(...x.curves[0].mean_deg.filter((v) => v !== null)) }));
+const ok = sides.length === 2 && sides.every((x) => x.cycles >= 3 && Math.abs(x.stride_s - 1.1) < 0.05);
+console.log((ok ? "PASS" : "FAIL") + " gait: " + JSON.stringify(sides));
+process.exit(ok ? 0 : 1);
+JS
+  timeout 30 node "$work/gait.mjs" > "$work/gait.out" 2>&1 || gait_rc=1
+}
+# The page is tested on a calibrated subject: wait for the fusion's auto-calibration (the walk's
+# first still N-pose and T-pose, about 10 s from now).
+cat > "$work/calibrated.mjs" <<JS
+import { connectClient } from "$here/fox_client.mjs";
+let n = 0;
+const hp = "${url#http://}".split("/")[0];
+await connectClient("ws://" + hp + "/", { topics: ["/twistmocap/skeleton"],
+  onMessage: (topic, k) => { if (k.calibrated) n++; } });
+const end = Date.now() + 45000;
+while (n < 10 && Date.now() < end) await new Promise((r) => setTimeout(r, 100));
+process.exit(n >= 10 ? 0 : 1);
+JS
+timeout 60 node "$work/calibrated.mjs" || { echo "live_dashboard_test: FAIL: no calibrated skeleton within 45 s"; exit 1; }
+gait_rc=0
 set +e
 timeout 280 node "$here/dashboard_browser_test.mjs" "$url" --checks "$checks" \
   --subjects "$(seq -s, 1 "$subjects")" --subject 1 --stale-sensor 1:11 --sample-period-ms 25 --stale-wait 30 \
   --procedure npose --hold-s 1 --calibrate-timeout 75 --perf-seconds "$perf_s" --server-pid "$dashboard_pid" \
   --artifacts "$artifacts" --timeout 260 > "$work/driver.out" 2>&1 &
 driver=$!
-# Follow the driver: stop the shank's IMU process once the checks before 'stale' are done (or at
-# once when 'stale' is the first), start it again after 'stale'.
-stopped=0 restarted=0
-want=""  # the check the driver runs just before 'stale' (its order: load, plot, avatar, stale, …)
-for c in load plot avatar; do [[ ",$checks," == *",$c,"* ]] && want="$c"; done
+# Follow the driver: after the checks that precede 'calibrate' (the page's calibration then
+# depends on when the click falls in the walk: a click during the T-pose gives a calibration from
+# swapped poses, which the fusion does not detect), check the gait view of the auto-calibration;
+# after 'screenshot' stop the shank's IMU process for 'stale', the driver's last check.
+stopped=0 gait_done=0
+gait_after="" stop_after=""
+for c in load plot avatar; do [[ ",$checks," == *",$c,"* ]] && gait_after="$c"; done
+for c in load plot avatar calibrate token perf screenshot; do [[ ",$checks," == *",$c,"* ]] && stop_after="$c"; done
 while kill -0 "$driver" 2>/dev/null; do
-  if [ "$stopped" = 0 ] && [[ ",$checks," == *",stale,"* ]] &&
-     { [ -z "$want" ] || grep -qE "^(PASS|FAIL) $want:" "$work/driver.out"; }; then
-    kill -TERM "$shank_pid" 2>/dev/null
-    stopped=1
-    echo "live_dashboard_test: stopped the IMU process of sensor 1:11 (pid $shank_pid)"
+  if [ "$subjects" = 1 ] && [ "$gait_done" = 0 ] && grep -qE "^(PASS|FAIL) ${gait_after:-load}:" "$work/driver.out"; then
+    gait_probe
+    gait_done=1
   fi
-  if [ "$stopped" = 1 ] && [ "$restarted" = 0 ] && grep -qE '^(PASS|FAIL) stale' "$work/driver.out"; then
-    imu 1 imu1_sensor11_again.log --only-sensors 11
-    restarted=1
-    echo "live_dashboard_test: started sensor 1:11 again"
+  if [ "$stopped" = 0 ] && [[ ",$checks," == *",stale,"* ]] && grep -qE "^(PASS|FAIL) ${stop_after:-load}:" "$work/driver.out"; then
+    kill -TERM "$shank_pid" 2>/dev/null
+    echo "live_dashboard_test: stopped the IMU process of sensor 1:11 (pid $shank_pid)"
+    stopped=1
   fi
   sleep 0.05
 done
@@ -110,4 +147,10 @@ wait "$driver"
 rc=$?
 set -e
 cat "$work/driver.out"
+if [ "$subjects" = 1 ]; then
+  [ "$gait_done" = 1 ] || gait_probe
+  cat "$work/gait.out"
+  [ "$gait_rc" = 0 ] || rc=1
+fi
+
 exit $rc
