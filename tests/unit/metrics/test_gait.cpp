@@ -24,6 +24,7 @@
 #include "twistmocap/core/kinematics/anthropometry.hpp"
 #include "twistmocap/core/lie/units.hpp"
 #include "twistmocap/core/metrics/gait.hpp"
+#include "twistmocap/core/metrics/range_of_motion.hpp"
 #include "twistmocap/core/pipeline/offline_pipeline.hpp"
 #include "twistmocap/core/sim/imu_synthesis.hpp"
 #include "twistmocap/core/sim/noise_model.hpp"
@@ -531,23 +532,34 @@ TEST(GaitAnalyzer, BoundedCyclesAndReset) {
   EXPECT_EQ(g.result().left.cycles, 5u);
 }
 
-// Cost of one add() (both legs) on the 40 Hz walking frames: printed, not asserted.
+// Cost of one GaitAnalyzer::add() (both legs) and RangeOfMotionAccumulator::add() on the 40 Hz
+// walking frames, and of result(): printed, not asserted.
 TEST(GaitAnalyzer, PerFrameCost) {
-  const auto m = make_builtin_motion("walking", motion_params(1.0, 20));
+  const auto m = make_builtin_motion("walking", motion_params(1.0, 60));
   const auto frames = truth_frames(*m);
   GaitAnalyzer g;
-  const auto t0 = std::chrono::steady_clock::now();
+  RangeOfMotionAccumulator rom;
+  using Clock = std::chrono::steady_clock;
+  const auto t0 = Clock::now();
   for (int rep = 0; rep < 5; ++rep)
     for (const auto& f : frames) g.add(f);
-  const auto t1 = std::chrono::steady_clock::now();
+  const auto t1 = Clock::now();
+  for (int rep = 0; rep < 5; ++rep)
+    for (const auto& f : frames) rom.add(f, true);
+  const auto t2 = Clock::now();
   GaitResult r;
   for (int rep = 0; rep < 100; ++rep) r = g.result();
-  const auto t2 = std::chrono::steady_clock::now();
-  const double per_frame = std::chrono::duration<double, std::nano>(t1 - t0).count() / (5.0 * static_cast<double>(frames.size()));
-  const double per_result = std::chrono::duration<double, std::micro>(t2 - t1).count() / 100.0;
-  std::printf("GaitAnalyzer: add() %.0f ns per frame, result() %.1f us (%zu cycles per side)\n", per_frame,
-              per_result, r.left.cycles);
-  EXPECT_GT(r.left.cycles, 0u);
+  const auto t3 = Clock::now();
+  RangeOfMotion rr;
+  for (int rep = 0; rep < 100; ++rep) rr = rom.result();
+  const auto t4 = Clock::now();
+  const double n = 5.0 * static_cast<double>(frames.size());
+  auto ns = [](Clock::duration d) { return std::chrono::duration<double, std::nano>(d).count(); };
+  std::printf("GaitAnalyzer: add() %.0f ns per frame, result() %.1f us (%zu cycles per side); "
+              "RangeOfMotionAccumulator: add() %.0f ns per frame, result() %.2f us\n",
+              ns(t1 - t0) / n, ns(t3 - t2) / 100.0 * 1e-3, r.left.cycles, ns(t2 - t1) / n, ns(t4 - t3) / 100.0 * 1e-3);
+  EXPECT_EQ(r.left.cycles, 50u);
+  EXPECT_EQ(rr.trial_frames, 5 * frames.size());
 }
 
 }  // namespace

@@ -1,47 +1,56 @@
 #pragma once
 // Gait cycles from skeleton frames, frame by frame (the dashboard's gait view, issue 11).
 //
-// Heel strike. The shank gyroscope method (Aminian et al. 2002, J Biomech 35:689; Salarian et al.
-// 2004, IEEE TBME 51:1434): the sagittal angular velocity of the shank ω (positive when the foot
-// swings forward) has one large positive peak per stride, at mid-swing; initial contact follows
-// it, where the forward swing is stopped. Here ω comes from the fused shank orientation of
+// Heel strike: the shank gyroscope method (Aminian et al. 2002, J Biomech 35:689; Salarian et al.
+// 2004, IEEE TBME 51:1434). The sagittal angular velocity of the shank ω (positive when the foot
+// swings forward) has one large positive peak per stride, at mid-swing; initial contact follows,
+// where the forward swing is stopped. Here ω comes from the fused shank orientation of
 // consecutive frames (the body-frame rotation increment about the segment's medio-lateral y
-// axis), smoothed by a centred 5-tap binomial filter (2 frames delay, no phase shift).
-// A swing is a run of ω > 0 that counts only when
-//   - its peak ≥ GaitParams::min_swing_peak_dps and ≥ relative_swing_peak × the median of the
-//     last 5 swings' peaks (adapts to the walking speed: the peak scales with it; forgotten after
-//     a pause longer than max_stride_s),
-//   - the forward rotation ∫ω dt over the run ≥ min_swing_deg (a swing turns the shank by
-//     ~40–80°; standing, weight shifts, the calibration poses and leg lifts turn it far less),
-//   - the run lasts between min_swing_s and max_swing_s;
-// and the heel strike it gives must come ≥ refractory_s after the side's previous one (double
-// detections). Which instant is the heel strike (HeelStrikeEvent):
+// axis), smoothed by a centred 5-tap binomial filter (2 frames of delay, no phase shift).
+// A run of ω > 0 is a swing when
+//   - its peak ≥ GaitParams::min_swing_peak_dps and ≥ relative_swing_peak × the median peak of
+//     the side's last 5 swings (the peak scales with the walking speed; forgotten after a pause
+//     longer than max_stride_s),
+//   - the forward rotation ∫ω dt over the run ≥ min_swing_deg (79° in the simulated gait at every
+//     speed; standing, the calibration poses and the standing leg lifts turn the shank forward
+//     far less),
+//   - and it lasts between min_swing_s and max_swing_s;
+// its heel strike must come ≥ refractory_s after the side's previous one (double detections).
+// The instant taken as the heel strike (HeelStrikeEvent):
 //   - SwingEnd (default): the end of the run, the zero crossing of ω after the mid-swing peak
-//     (linear interpolation between frames): the shank's most forward inclination, when the
-//     forward swing has been stopped. Our input is fused orientation at the frame rate (40 Hz
-//     live), where the 10–30 ms impact transient the gyroscope methods see at contact is smoothed
-//     away; the zero crossing does not depend on it.
+//     (interpolated between frames), where the shank is most inclined forward. Our input is
+//     fused orientation at the frame rate (40 Hz live), which smooths away the short impact
+//     transient the gyroscope methods look for; the zero crossing does not need it. In real gait
+//     the forward swing ends shortly before contact, so this event may lead it by a few per cent
+//     of the cycle: validated here only against the simulator, whose heel strike is this instant.
 //   - ContactMinimum: the first local minimum of ω after the zero crossing within
-//     contact_search_s (parabolic refinement), the Aminian/Salarian event. On the simulator's
-//     walking motion (no impact) this minimum is the loading response, 0.11 cycle after the
-//     heel strike: use it on data whose frames resolve the impact.
+//     contact_search_s (parabolic refinement), the Aminian/Salarian event, for data that resolve
+//     the impact. The simulator has no impact: there this minimum is the loading response,
+//     0.10 cycle after the heel strike.
 //
-// Cycles. Between consecutive heel strikes of one side (a stride): knee and hip flexion (ISB
-// component 0 of the knee and hip angles, joint_angles.hpp) resampled by linear interpolation in
-// time at 101 points, 0…100 % of the stride. A stride is rejected when it lasts less than
-// min_stride_s or more than max_stride_s, or when any frame inside it (or one bracketing its
-// ends) has a knee or hip angle not Measured, not finite or at gimbal lock, or a frame gap longer
-// than max_frame_gap_s; when the shank signal was lost inside it (a heel strike may be missing);
-// and when it is more than max_stride_ratio longer or shorter than the median of the side's
-// recent strides (a missed or a spurious heel strike). The result is the mean ± SD (sample SD) over the last max_cycles kept
-// strides of each side, their stride time mean ± SD, and the cadence (2 steps per stride).
+// Cycles: between consecutive heel strikes of one side (a stride), knee and hip flexion (ISB
+// angle 0 of the knee and hip, joint_angles.hpp), resampled by linear interpolation in time at
+// 101 points, 0…100 % of the stride. A stride is rejected when
+//   - it lasts less than min_stride_s or more than max_stride_s,
+//   - a frame in it (or bracketing its ends) has a knee or hip angle not Measured, not finite or
+//     at gimbal lock, or frames in it are more than max_frame_gap_s apart,
+//   - the shank signal was lost in it (a heel strike may be missing),
+//   - or it is more than max_stride_ratio longer or shorter than the median of the side's recent
+//     strides (a missed or a spurious heel strike).
+// The result: per side the mean ± SD (sample SD) of both curves over the last max_cycles kept
+// strides, their stride time mean ± SD, and the cadence (2 steps per stride).
 //
-// No normative band: we have no reference curves whose licence lets us ship them (result has
-// none, and the dashboard shows none).
+// No normative band: we have no reference curves whose licence lets us ship them.
 //
-// Cost: constant memory fixed at construction (max_cycles strides of 2 × 101 doubles and
-// max_cycle_frames buffered frames per side); add() does not allocate and is O(1) except at a
-// heel strike (O(frames of the stride)); result() is O(max_cycles × 101).
+// Accuracy on the simulated walk (tests/unit/metrics/test_gait.cpp, which prints the figures):
+// heel strikes within 7 ms of the true ones at strides of 0.55–2.2 s (truth frames and frames
+// of the offline pipeline on noisy IMUs), all full-amplitude cycles found, mean knee and hip
+// curves within 1.3° RMS of the truth normalised at the true heel strikes.
+//
+// Cost: memory fixed at construction (max_cycles strides of 2 × 101 doubles and
+// max_cycle_frames buffered frames per side, ~100 KB per side by default); add() does not
+// allocate and is O(1) except at a heel strike (O(frames of the stride)); result() is
+// O(max_cycles × 101) and does not allocate either.
 
 #include <array>
 #include <cstddef>
