@@ -42,9 +42,10 @@
 //
 // No normative band: we have no reference curves whose licence lets us ship them.
 //
-// Accuracy on the simulated walk (tests/unit/metrics/test_gait.cpp, which prints the figures):
-// heel strikes within 7 ms of the true ones at strides of 0.55–2.2 s (truth frames and frames
-// of the offline pipeline on noisy IMUs), all full-amplitude cycles found, mean knee and hip
+// Accuracy on the simulated walk (tests/unit/metrics/test_gait.cpp prints the figures): every
+// full-amplitude cycle found at strides of 0.55–2.2 s; heel strikes within 6.2 ms of the true ones
+// on truth frames and within 2.8 ms on frames of the offline pipeline from noisy IMUs (within 36
+// ms, 2 % of the stride, with 0.5° of white orientation noise per frame); mean knee and hip
 // curves within 1.3° RMS of the truth normalised at the true heel strikes.
 //
 // Cost: memory fixed at construction (max_cycles strides of 2 × 101 doubles and
