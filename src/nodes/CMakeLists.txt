@@ -9,6 +9,6 @@ add_library(twistmocap_nodes STATIC stream_stats.cpp imu_node.cpp fusion_node.cp
 target_include_directories(twistmocap_nodes PUBLIC ${PROJECT_SOURCE_DIR}/include)
 target_link_libraries(twistmocap_nodes
   PUBLIC twistmocap_bus twistmocap_core twistmocap_io twistmocap_web Threads::Threads
-  PRIVATE nlohmann_json::nlohmann_json twistmocap_warnings)
+  PRIVATE $<BUILD_INTERFACE:nlohmann_json::nlohmann_json> twistmocap_warnings)
 # The version a session file records (nodes/session.hpp).
 set_source_files_properties(session.cpp PROPERTIES COMPILE_DEFINITIONS TWISTMOCAP_VERSION="${PROJECT_VERSION}")

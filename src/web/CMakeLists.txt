@@ -41,4 +41,4 @@ endif()
 
 add_library(twistmocap_web STATIC foxglove_protocol.cpp foxglove_server.cpp static_assets.cpp ${asset_source})
 target_include_directories(twistmocap_web PUBLIC ${PROJECT_SOURCE_DIR}/include)
-target_link_libraries(twistmocap_web PUBLIC twistmocap_ws_transport PRIVATE nlohmann_json::nlohmann_json twistmocap_warnings)
+target_link_libraries(twistmocap_web PUBLIC twistmocap_ws_transport PRIVATE $<BUILD_INTERFACE:nlohmann_json::nlohmann_json> twistmocap_warnings)
