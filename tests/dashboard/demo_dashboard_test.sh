@@ -6,8 +6,9 @@
 set -euo pipefail
 exe="$1" port="$2" domain="$3"
 here="$(cd "$(dirname "$0")" && pwd)"
-command -v node >/dev/null || { echo "SKIP: no node"; exit 77; }
-[ -d "$here/node_modules/ws" ] || { echo "SKIP: no $here/node_modules"; exit 77; }
+skip() { echo "demo_dashboard_test: SKIP: $*"; [ -n "${TWISTMOCAP_REQUIRE_BROWSER:-}" ] && exit 1; exit 77; }
+command -v node >/dev/null || skip "no node"
+[ -d "$here/node_modules/ws" ] || skip "no $here/node_modules (npm ci --prefix tests/dashboard)"
 work="$(mktemp -d /tmp/demo_dashboard_test.XXXXXX)"
 demo_pid=""
 cleanup() {

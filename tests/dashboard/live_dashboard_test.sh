@@ -31,7 +31,8 @@ while [ $# -gt 0 ]; do
   esac
 done
 [ -x "$exe" ] && [ -n "$domain" ] || { echo "usage: live_dashboard_test.sh --exe BIN --domain D ..." >&2; exit 2; }
-skip() { echo "live_dashboard_test: SKIP: $*"; exit 77; }
+# CI sets TWISTMOCAP_REQUIRE_BROWSER=1: there a missing browser or package is a failure, not a skip.
+skip() { echo "live_dashboard_test: SKIP: $*"; [ -n "${TWISTMOCAP_REQUIRE_BROWSER:-}" ] && exit 1; exit 77; }
 command -v node >/dev/null || skip "no node"
 [ -d "$here/node_modules/playwright-core" ] || skip "no $here/node_modules (npm ci --prefix tests/dashboard)"
 [ -x /usr/bin/chromium ] || skip "no /usr/bin/chromium (Debian package chromium)"
