@@ -54,14 +54,14 @@ export function createAvatar(container, { onNeedRender }) {
   sun.position.set(3, -2, 6);
   scene.add(sun);
 
-  const grid = new THREE.GridHelper(20, 40, "#9aa3b0", "#c9d0da");
+  const grid = new THREE.GridHelper(20, 20, "#9aa3b0", "#c9d0da"); // 1 m squares
   grid.rotation.x = Math.PI / 2; // GridHelper lies in x–z; our floor is x–y
   scene.add(grid);
   const axes = new THREE.AxesHelper(0.3); // x red (forward), y green (left), z blue (up)
   scene.add(axes);
 
   const material = new THREE.MeshLambertMaterial({ color: "#ffffff", vertexColors: true });
-  const bones = new Batch(prismTemplate(8), MAX_SUBJECTS * SEG, material);
+  const bones = new Batch(prismTemplate(6), MAX_SUBJECTS * SEG, material);
   const balls = new Batch(ballTemplate(), MAX_SUBJECTS * BALLS, material);
   scene.add(bones.mesh, balls.mesh);
   const dbgOff = new Set((new URLSearchParams(location.search).get("off3d") ?? "").split(","));

@@ -18,9 +18,9 @@ export function prismTemplate(sides) {
   return { pos: new Float32Array(pos), nrm: new Float32Array(nrm), idx, ringSize: row };
 }
 
-/** Template: an icosahedron of radius 1 (12 vertices, smooth normals). */
+/** Template: an octahedron of radius 1 (6 vertices, 8 faces, smooth normals: reads as a ball when lit). */
 export function ballTemplate() {
-  const g = new THREE.IcosahedronGeometry(1, 0);
+  const g = new THREE.OctahedronGeometry(1, 0);
   const merged = mergeByPosition(g);
   g.dispose();
   return merged;

@@ -34,12 +34,14 @@ export function createHealth(root) {
     const key = `${sid}-${sensorId}`;
     let r = rows.get(key);
     if (r) return r;
-    r = { sid, sensorId, segIndex, el: h("tr", { testid: `sensor-${sid}-${sensorId}`, "data-state": "missing" }), cells: [] };
+    r = { sid, sensorId, segIndex, key, el: h("tr", { testid: `sensor-${sid}-${sensorId}`, "data-state": "missing" }), cells: [] };
     for (let i = 0; i < 11; i++) r.cells.push(r.el.appendChild(h("td")));
     r.cells[0].textContent = `S${sid}`;
     r.cells[1].textContent = String(sensorId);
     r.cells[3].append(h("i.state-dot"), h("span"));
     rows.set(key, r);
+    if (!bySubject.has(sid)) bySubject.set(sid, []);
+    bySubject.get(sid).push(r);
     // insert in (subject, sensor) order
     const after = [...rows.values()].filter((o) => o !== r && (o.sid < sid || (o.sid === sid && o.sensorId < sensorId)));
     const prev = after.sort((a, b) => a.sid - b.sid || a.sensorId - b.sensorId).pop();
@@ -76,7 +78,27 @@ export function createHealth(root) {
     return "alive";
   }
 
+  const bySubject = new Map(); // subject id → its rows
+
+  function apply(r, st) {
+    const key = r.key;
+    if (states.get(key) === st) return;
+    states.set(key, st);
+    r.el.dataset.state = st;
+    r.cells[3].lastChild.textContent = st;
+    if (st === "stale") staleAt.set(key, wallMs());
+    else if (st === "alive") staleAt.delete(key);
+  }
+
   return {
+    /**
+     * On every skeleton, in the message's own task (not at the next animation frame): a sensor
+     * the skeleton says is stale shows stale now.
+     */
+    onSkeleton(sub, now) {
+      const rs = bySubject.get(sub.id);
+      if (rs) for (const r of rs) apply(r, stateOf(sub, r, now));
+    },
     /** Every animation frame: the states (cheap); the numbers only when new health data came. */
     update(now) {
       if (store.dirty.model || store.dirty.status || store.dirty.sensors || store.dirty.subjects) {
@@ -90,14 +112,7 @@ export function createHealth(root) {
       for (const r of rows.values()) {
         const sub = store.subjects.get(r.sid);
         const st = stateOf(sub, r, now);
-        const key = `${r.sid}-${r.sensorId}`;
-        if (states.get(key) !== st) {
-          states.set(key, st);
-          r.el.dataset.state = st;
-          r.cells[3].lastChild.textContent = st;
-          if (st === "stale") staleAt.set(key, wallMs());
-          else if (st === "alive") staleAt.delete(key);
-        }
+        apply(r, st);
         if (!numbers) continue;
         const hide = onlyFocus && r.sid !== store.focus;
         if (r.el.hidden !== hide) r.el.hidden = hide;

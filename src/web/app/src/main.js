@@ -30,6 +30,7 @@ function onMessage(kind, msg) {
       sub.skeletonMs = wallMs();
       plots.push(msg);
       undrawn.add(sub);
+      health.onSkeleton(sub, sub.skeletonMs);
       d.skeleton = true;
       break;
     }
@@ -134,7 +135,7 @@ const ro = new ResizeObserver(() => {
 for (const id of ["avatar", "plots", "gait"]) ro.observe($(id));
 
 // ---- the animation frame ------------------------------------------------------------------------
-let lastFocus = null, lastSlow = 0, lastPlot = -1e9, lastAvatar = -1e9;
+let lastFocus = null, lastSlow = 0, lastPlot = -1e9, lastAvatar = -1e9, lastFrameT = 0, lastRendered = false;
 const AVATAR_MIN_MS = Number(new URLSearchParams(location.search).get("avatar_ms") ?? 0);
 const list = [];
 
@@ -150,7 +151,12 @@ function frame(t) {
     d.subjects = d.rom = d.gait = d.calibration = d.events = true;
   }
   let rendered = false;
-  if (avatar && !OFF.has("avatar") && t - lastAvatar >= AVATAR_MIN_MS && (d.skeleton || d.model || d.subjects || needRender)) {
+  // Behind (the last frame took > 25 ms) and the 3D was drawn last frame: skip it this frame.
+  // With software GL the WebGL frame is read back synchronously at commit, so a frame without
+  // it is cheap: the page stays responsive and the 3D runs at half the page's rate.
+  const behind = lastRendered && t - lastFrameT > 25;
+  lastFrameT = t;
+  if (avatar && !OFF.has("avatar") && !behind && t - lastAvatar >= AVATAR_MIN_MS && (d.skeleton || d.model || d.subjects || needRender)) {
     list.length = 0;
     for (const id of store.order) list.push(store.subjects.get(id));
     avatar.update(list);
@@ -159,7 +165,7 @@ function frame(t) {
     needRender = false;
     lastAvatar = t;
   }
-  if (undrawn.size) {
+  if (undrawn.size && (rendered || !avatar)) {
     const end = wallMs();
     for (const sub of undrawn) {
       const ms = end - nsToMs(sub.skeleton.first_sample_publish_stamp_ns);
@@ -179,7 +185,13 @@ function frame(t) {
     session.update(now);
     lastSlow = now;
   }
-  for (const k in d) d[k] = false;
+  lastRendered = rendered;
+  if (!rendered) {
+    // keep what the 3D view has not drawn yet for the next frame
+    const keep = d.skeleton || d.model || d.subjects;
+    for (const k in d) d[k] = false;
+    if (keep && avatar && !OFF.has("avatar")) needRender = true;
+  } else for (const k in d) d[k] = false;
   perf.work(performance.now() - t0, rendered);
 }
 requestAnimationFrame(frame);
