@@ -1,7 +1,7 @@
 // Guided calibration: pick N-/T-pose and the hold time, Calibrate → "get into pose" countdown
 // (3-2-1) → the command is sent and the subject holds still for hold_s → the fusion's
 // acknowledgement (events channel) and the per-segment result of the next Calibration sample.
-import { h, setText, fmt } from "./dom.js";
+import { h, setText, fmt, clock, nsToMs } from "./dom.js";
 import { store, focused, SEGMENTS, POSE, SEG_CAL_STATUS, titleCase } from "./store.js";
 
 export function createCalibration(root, { publish }) {
@@ -106,7 +106,7 @@ export function createCalibration(root, { publish }) {
         { text: `${counts[2]}/${withSensor} calibrated` }),
       " ", counts[3] ? h("span.badge.bad", { text: `${counts[3]} failed` }) : "",
       " ", counts[1] ? h("span.badge.info", { text: `${counts[1]} pending` }) : "",
-      h("span.muted", { text: ` · #${cal.sequence_number} · ${POSE[cal.pose] ?? cal.pose} · ${new Date(Number(BigInt(cal.stamp_ns) / 1000000n)).toLocaleTimeString()}` }));
+      h("span.muted", { text: ` · #${cal.sequence_number} · ${POSE[cal.pose] ?? cal.pose} · ${clock(nsToMs(cal.stamp_ns))}` }));
     tbody.replaceChildren(...cal.segments.map((s, i) => {
       const q = s.sensor_r_segment;
       const w = Math.min(1, Math.abs(q.w) / Math.hypot(q.w, q.x, q.y, q.z) || 0);

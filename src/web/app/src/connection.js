@@ -107,6 +107,10 @@ export function connect(handlers) {
     });
   }
   open();
+  // The operator link pasted into a read-only tab only changes the hash: connect again with it.
+  window.addEventListener("hashchange", () => {
+    if (tokenFromHash() !== token) location.reload();
+  });
 
   return {
     state,

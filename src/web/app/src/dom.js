@@ -45,3 +45,8 @@ export function nsToMs(ns) {
   const b = typeof ns === "bigint" ? ns : BigInt(ns);
   return Number(b / 1000n) / 1000;
 }
+
+/** Wall-clock ms → "14:05:09" (24 h, the clinic's local time). */
+export function clock(ms) {
+  return Number.isFinite(ms) ? new Date(ms).toLocaleTimeString([], { hour12: false }) : "—";
+}

@@ -1,5 +1,5 @@
 // Event log: commands sent / refused, the fusion's acknowledgements, calibrations, recordings.
-import { h, nsToMs } from "./dom.js";
+import { h, nsToMs, clock } from "./dom.js";
 import { store } from "./store.js";
 
 export function createEvents(root) {
@@ -13,7 +13,7 @@ export function createEvents(root) {
         const e = store.events[shown];
         const t = nsToMs(e.stamp_ns);
         list.prepend(h(`li.ev.ev-${e.kind}`, null,
-          h("span.ev-time", { text: Number.isFinite(t) ? new Date(t).toLocaleTimeString() : "" }),
+          h("span.ev-time", { text: clock(t) }),
           h("span.ev-kind", { text: e.kind.replace(/_/g, " ") }),
           e.subject_id ? h("span.muted", { text: `S${e.subject_id}` }) : "",
           e.action ? h("code", { text: e.action }) : "",

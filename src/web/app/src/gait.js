@@ -2,7 +2,7 @@
 // heel strike to heel strike), cycles, stride time, cadence. No normative band: we know of no
 // source of normative curves whose licence allows shipping them.
 import uPlot from "uplot";
-import { h, fmt } from "./dom.js";
+import { h, fmt, clock, nsToMs } from "./dom.js";
 import { store, focused } from "./store.js";
 import { SIDE_COLOR } from "./plots.js";
 
@@ -72,7 +72,7 @@ export function createGait(root, { publish }) {
           h("td.num", { text: s ? String(s.cycles) : "—" }),
           h("td.num", { text: s ? `${fmt(s.stride_s_mean, 2)} ± ${fmt(s.stride_s_sd, 2)}` : "—" }),
           h("td.num", { text: s ? fmt(s.cadence_steps_per_min, 0) : "—" }),
-          h("td", { text: s?.last_heel_strike_ns ? new Date(Number(BigInt(s.last_heel_strike_ns) / 1000000n)).toLocaleTimeString() : "—" }));
+          h("td", { text: s?.last_heel_strike_ns ? clock(nsToMs(s.last_heel_strike_ns)) : "—" }));
       }));
       for (const angle of Object.keys(charts)) {
         const [lm, lp, ln] = curve(sides.left, angle);

@@ -1,6 +1,6 @@
 // Range of motion of the current trial (rom channel): per joint and plane min / max / range,
 // left and right side by side, asymmetry highlighted above 10 %.
-import { h, fmt } from "./dom.js";
+import { h, fmt, clock, nsToMs } from "./dom.js";
 import { store, focused, baseOf, sideOf, titleCase } from "./store.js";
 
 export const ASYMMETRY_LIMIT_PCT = 10;
@@ -35,7 +35,7 @@ export function createRom(root, { publish }) {
         tbody.replaceChildren();
         return;
       }
-      info.textContent = `Subject ${sub.id} · ${rom.trial_frames} frames${rom.since_ns ? " since " + new Date(Number(BigInt(rom.since_ns) / 1000000n)).toLocaleTimeString() : ""} · asymmetry above ${ASYMMETRY_LIMIT_PCT} % highlighted`;
+      info.textContent = `Subject ${sub.id} · ${rom.trial_frames} frames${rom.since_ns ? " since " + clock(nsToMs(rom.since_ns)) : ""} · asymmetry above ${ASYMMETRY_LIMIT_PCT} % highlighted`;
       // pair left/right by joint base and component
       const rows = new Map();
       for (const a of rom.angles) {
@@ -54,7 +54,7 @@ export function createRom(root, { publish }) {
           const mx = Math.max(Math.abs(r.left.range_deg), Math.abs(r.right.range_deg));
           asym = mx > 0 ? (100 * Math.abs(r.left.range_deg - r.right.range_deg)) / mx : null;
         }
-        const high = asym != null && asym > ASYMMETRY_LIMIT_PCT;
+        const high = asym != null && Math.abs(asym) > ASYMMETRY_LIMIT_PCT;
         const mid = r.none;
         return h("tr", { "data-joint": r.base, "data-component": r.component, class: high ? "asym-high" : null },
           h("td", { text: titleCase(r.base) }),

@@ -1,6 +1,6 @@
 // Session: subject id, height (→ body model), trial label and notes; start/stop recording
 // through the recorder (control channel); elapsed time, messages written, the session's trials.
-import { h, setText, fmt, nsToMs, wallMs } from "./dom.js";
+import { h, setText, fmt, nsToMs, wallMs, clock } from "./dom.js";
 import { store, focused } from "./store.js";
 
 export function createSession(root, { publish }) {
@@ -65,7 +65,7 @@ export function createSession(root, { publish }) {
       tbody.replaceChildren(...trials.slice().reverse().map((t) =>
         h("tr", null,
           h("td", { text: t.trial }),
-          h("td", { text: t.started_ns ? new Date(nsToMs(t.started_ns)).toLocaleTimeString() : "—" }),
+          h("td", { text: clock(nsToMs(t.started_ns)) }),
           h("td", { text: `${fmt(t.duration_s, 1)} s` }),
           h("td", { text: String(t.messages ?? "—") }),
           h("td.path", { text: t.file ?? "", title: t.file ?? "" }),
