@@ -4,17 +4,13 @@
 // colours when a segment changes state) are rewritten: no allocation in the frame path.
 import * as THREE from "three";
 import { OrbitControls } from "three/examples/jsm/controls/OrbitControls.js";
-import { Batch, prismTemplate, ballTemplate } from "./batch.js";
+import { buildScene, makeRenderer, cameraState, SEG, BALLS, END_SEGMENTS, MAX_SUBJECTS } from "./scene3d.js";
 
 export const VALIDITY = ["measured", "inferred", "stale", "invalid"];
 export const VALIDITY_COLOR = { measured: "#2fa866", inferred: "#9a86d6", stale: "#f0a431", invalid: "#d9473f" };
-const SEG = 15;
 // A ball at every segment origin (the joints) and at the tips of the end segments.
-const END_SEGMENTS = [2, 5, 8, 11, 14]; // head, hands, feet
 const TIP_BALL = new Int8Array(SEG).fill(-1);
 END_SEGMENTS.forEach((s, k) => (TIP_BALL[s] = SEG + k));
-const BALLS = SEG + END_SEGMENTS.length;
-const MAX_SUBJECTS = 64;
 const SPACING_M = 1.2; // side by side: subjects k apart along −y (to their right)
 
 // Fallback model (a 1.75 m adult, z up, segment frames as the contract's example) until the
@@ -27,45 +23,37 @@ const DEFAULT_TIPS = [
   [[0, 0, -0.43], 0.07], [[0, 0, -0.42], 0.05], [[0.16, 0, -0.04], 0.04],
 ];
 
-export function createAvatar(container, { onNeedRender }) {
-  // No MSAA and an opaque canvas: with software GL (SwiftShader) both cost more than the whole
-  // scene; ?aa=1 turns antialiasing on for a real GPU.
-  const renderer = new THREE.WebGLRenderer({ antialias: /[?&]aa=1/.test(location.search), alpha: false, stencil: false, powerPreference: "high-performance" });
-  const pr = Number(new URLSearchParams(location.search).get("pr")) || Math.min(window.devicePixelRatio || 1, 1.5);
-  renderer.setPixelRatio(pr);
-  container.append(renderer.domElement);
-  renderer.domElement.dataset.testid = "avatar-canvas";
+export function createAvatar(container, { onNeedRender, onFrameDrawn }) {
+  let lastCount = -1, labelsDirty = true, labelsAt = 0;
+  const params = new URLSearchParams(location.search);
+  const antialias = params.get("aa") === "1";
+  const pixelRatio = Number(params.get("pr")) || Math.min(window.devicePixelRatio || 1, 1.5);
+  const canvas = document.createElement("canvas");
+  canvas.dataset.testid = "avatar-canvas";
+  container.append(canvas);
 
-  const scene = new THREE.Scene();
-  scene.background = new THREE.Color("#eef1f5");
+  // The scene on the page: its vertex arrays are what the test hooks read. It is drawn here, or
+  // by the render worker (avatar-worker.js) when the browser can hand the canvas over to one.
+  const { scene, grid, axes, bones, balls } = buildScene();
+  const view = params.get("worker") !== "0" && canvas.transferControlToOffscreen && typeof Worker !== "undefined"
+    ? workerView(canvas, { antialias, pixelRatio, onFrameDrawn, onNeedRender, sizes: [bones.pos.length, balls.pos.length] })
+    : localView(canvas, { antialias, pixelRatio, scene, onFrameDrawn });
+
   const camera = new THREE.PerspectiveCamera(40, 1, 0.05, 200);
   camera.up.set(0, 0, 1); // our world is z up, x forward, y left
   camera.position.set(4.2, -2.6, 1.9);
   let userMoved = false; // once the user orbits, the camera is no longer re-fitted to the row
-  const controls = new OrbitControls(camera, renderer.domElement);
+  const controls = new OrbitControls(camera, canvas);
   controls.target.set(0, 0, 0.9);
   controls.enableDamping = false;
   controls.addEventListener("start", () => (userMoved = true)); // the user's drag or wheel
-  controls.addEventListener("change", () => onNeedRender());
+  controls.addEventListener("change", () => {
+    labelsDirty = true;
+    onNeedRender();
+  });
   controls.update();
+  const camState = {};
 
-  scene.add(new THREE.HemisphereLight("#ffffff", "#8a8f99", 2.2));
-  const sun = new THREE.DirectionalLight("#ffffff", 1.6);
-  sun.position.set(3, -2, 6);
-  scene.add(sun);
-
-  const grid = new THREE.GridHelper(20, 20, "#9aa3b0", "#c9d0da"); // 1 m squares
-  grid.rotation.x = Math.PI / 2; // GridHelper lies in x–z; our floor is x–y
-  scene.add(grid);
-  const axes = new THREE.AxesHelper(0.3); // x red (forward), y green (left), z blue (up)
-  scene.add(axes);
-
-  const material = new THREE.MeshLambertMaterial({ color: "#ffffff", vertexColors: true });
-  const bones = new Batch(prismTemplate(6), MAX_SUBJECTS * SEG, material);
-  const balls = new Batch(ballTemplate(), MAX_SUBJECTS * BALLS, material);
-  scene.add(bones.mesh, balls.mesh);
-  const dbgOff = new Set((new URLSearchParams(location.search).get("off3d") ?? "").split(","));
-  grid.visible = axes.visible = !dbgOff.has("grid");
   const colors = Object.fromEntries(VALIDITY.map((v) => [v, new THREE.Color(VALIDITY_COLOR[v])]));
 
   // Name tags: drawn on a 2D canvas over the 3D one (moving DOM elements every frame would make
@@ -185,9 +173,8 @@ export function createAvatar(container, { onNeedRender }) {
     controls.update();
   }
 
-  let lastCount = -1;
-  return {
-    renderer, scene, camera,
+  const api = {
+    scene, camera,
     /** Update all subjects' instances; `subjects` is the ordered list of subject objects. */
     update(subjects) {
       const n = Math.min(subjects.length, MAX_SUBJECTS);
@@ -196,14 +183,33 @@ export function createAvatar(container, { onNeedRender }) {
         bones.setCount(n * SEG);
         balls.setCount(n * BALLS);
         fitCamera(n);
+        labelsDirty = true;
       }
       for (let k = 0; k < n; k++) setSubject(subjects[k], k);
       bones.commit();
       balls.commit();
     },
+    /** Draw (or hand to the worker) the current state; false when the worker is still busy. */
     render(subjects) {
-      renderer.render(scene, camera);
-      // name tags above the heads
+      const sent = view.draw(bones, balls, cameraState(camera, camState), grid.position.y);
+      if (labelsDirty || (mode === "world" && performance.now() - labelsAt > 250)) drawLabels(subjects);
+      return sent;
+    },
+    get busy() {
+      return view.busy;
+    },
+    get drawnBy() {
+      return view.mode;
+    },
+    get webgl() {
+      return view.webgl;
+    },
+  };
+  function drawLabels(subjects) {
+      labelsDirty = false;
+      labelsAt = performance.now();
+      camera.updateMatrixWorld(); // the renderer does this, but it may be in the worker
+      // name tags above the subjects (not following the head: redrawn only when the view changes)
       const w = labels.width, hgt = labels.height;
       lctx.clearRect(0, 0, w, hgt);
       lctx.font = "600 12px system-ui, sans-serif";
@@ -211,8 +217,9 @@ export function createAvatar(container, { onNeedRender }) {
       for (let k = 0; k < subjects.length && k < MAX_SUBJECTS; k++) {
         const slot = slots.get(subjects[k].id);
         if (!slot) continue;
-        if (slot.everValid[2]) proj.set(slot.tip[6] + slot.offX, slot.tip[7] + slot.offY, slot.tip[8] + 0.12);
-        else proj.set(slot.offX, slot.offY, 2.0);
+        const top = (subjects[k].model?.height_m ?? 1.75) + 0.22;
+        if (mode === "world" && slot.everValid[0]) proj.set(slot.origin[0], slot.origin[1], top);
+        else proj.set(0, -slot.index * SPACING_M, top);
         proj.project(camera);
         if (proj.z >= 1) continue;
         const x = (proj.x * 0.5 + 0.5) * w, y = (-proj.y * 0.5 + 0.5) * hgt;
@@ -222,11 +229,13 @@ export function createAvatar(container, { onNeedRender }) {
         lctx.fillStyle = "#17324d";
         lctx.fillText(text, x, y);
       }
-    },
+  }
+  return Object.assign(api, {
     resize() {
       const w = container.clientWidth, hgt = container.clientHeight;
       if (w === 0 || hgt === 0) return;
-      renderer.setSize(w, hgt, true);
+      view.resize(w, hgt, pixelRatio);
+      labelsDirty = true;
       labels.width = w;
       labels.height = hgt;
       camera.aspect = w / hgt;
@@ -258,6 +267,88 @@ export function createAvatar(container, { onNeedRender }) {
         frame_sequence: slot.seq,
       };
     },
+  });
+}
+
+/** Draw on the page's main thread. */
+function localView(canvas, { antialias, pixelRatio, scene, onFrameDrawn }) {
+  const renderer = makeRenderer(canvas, { antialias, pixelRatio });
+  const camera = new THREE.PerspectiveCamera(40, 1, 0.05, 200);
+  camera.up.set(0, 0, 1);
+  return {
+    mode: "main thread",
+    busy: false,
     webgl: renderer.capabilities.isWebGL2 ? "webgl2" : "webgl",
+    draw(bones, balls, cam, gridY) {
+      camera.position.fromArray(cam.p);
+      camera.quaternion.fromArray(cam.q);
+      if (camera.aspect !== cam.aspect) {
+        camera.aspect = cam.aspect;
+        camera.updateProjectionMatrix();
+      }
+      renderer.render(scene, camera);
+      onFrameDrawn?.(performance.timeOrigin + performance.now());
+      return true;
+    },
+    resize(w, h) {
+      renderer.setSize(w, h, false);
+    },
   };
+}
+
+/**
+ * Draw in a worker (OffscreenCanvas): each frame's vertices go over in buffers that come back
+ * when the worker has drawn; while they are away the page does not queue more (the worker
+ * draws at its own pace, the newest state each time).
+ */
+function workerView(canvas, { antialias, pixelRatio, onFrameDrawn, onNeedRender, sizes }) {
+  const offscreen = canvas.transferControlToOffscreen();
+  const worker = new Worker("avatar-worker.js");
+  let bufs = null; // home when not null
+  const v = {
+    mode: "worker",
+    busy: true,
+    webgl: null,
+    error: null,
+    colorsSent: 0,
+    draw(bones, balls, cam, gridY) {
+      if (!bufs) return false;
+      const b = bufs;
+      bufs = null;
+      v.busy = true;
+      const nbv = bones.used * bones.nv * 3, nlv = balls.used * balls.nv * 3;
+      b.bonesPos.set(bones.pos.subarray(0, nbv));
+      b.bonesNrm.set(bones.nrm.subarray(0, nbv));
+      b.bonesCol.set(bones.col.subarray(0, nbv));
+      b.ballsPos.set(balls.pos.subarray(0, nlv));
+      b.ballsNrm.set(balls.nrm.subarray(0, nlv));
+      b.ballsCol.set(balls.col.subarray(0, nlv));
+      worker.postMessage({ type: "frame", camera: cam, gridY, colors: true, bonesCount: bones.used, ballsCount: balls.used, ...b },
+        [b.bonesPos.buffer, b.bonesNrm.buffer, b.bonesCol.buffer, b.ballsPos.buffer, b.ballsNrm.buffer, b.ballsCol.buffer]);
+      return true;
+    },
+    resize(w, h, pr) {
+      worker.postMessage({ type: "resize", width: w, height: h, pixelRatio: pr });
+    },
+  };
+  worker.onmessage = (e) => {
+    const m = e.data;
+    if (m.type === "ready") {
+      v.webgl = m.webgl;
+      const f = (n) => new Float32Array(n);
+      const [nb, nl] = sizes;
+      bufs = { bonesPos: f(nb), bonesNrm: f(nb), bonesCol: f(nb), ballsPos: f(nl), ballsNrm: f(nl), ballsCol: f(nl) };
+      v.busy = false;
+      onNeedRender();
+    } else if (m.type === "done") {
+      bufs = { bonesPos: m.bonesPos, bonesNrm: m.bonesNrm, bonesCol: m.bonesCol, ballsPos: m.ballsPos, ballsNrm: m.ballsNrm, ballsCol: m.ballsCol };
+      v.busy = false;
+      onFrameDrawn?.(m.endMs);
+    } else if (m.type === "error") {
+      v.error = m.message;
+      console.error(`3D worker: ${m.message}`);
+    }
+  };
+  worker.postMessage({ type: "init", canvas: offscreen, width: 300, height: 150, antialias, pixelRatio }, [offscreen]);
+  return v;
 }

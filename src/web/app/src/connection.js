@@ -3,7 +3,7 @@
 // the panels use, advertise the two client channels when this link is the operator's, and
 // reconnect with a back-off when the server goes away.
 import { FoxgloveClient } from "@foxglove/ws-protocol";
-import { makeDecoder } from "./decode.js";
+import { makeDecoder, definitions } from "./decode.js";
 
 export const TOPICS = {
   skeleton: "/twistmocap/skeleton",
@@ -72,7 +72,12 @@ export function connect(handlers) {
         if (!kind) continue;
         let decode;
         try {
-          decode = makeDecoder(ch);
+          if (ch.encoding === "cdr" && handlers.rawChannel?.(kind)) {
+            // the page reads this channel's bytes itself (fastskel.js) and gets the generic decoder
+            const defs = definitions(ch);
+            handlers.onChannel?.(kind, defs, makeDecoder(ch, defs));
+            decode = (view) => view;
+          } else decode = makeDecoder(ch);
         } catch (e) {
           handlers.onStatus({ level: 2, message: `cannot decode ${ch.topic}: ${e.message}` });
           continue;

@@ -5,11 +5,15 @@ import { MessageReader } from "@foxglove/rosmsg2-serialization";
 
 const textDecoder = new TextDecoder();
 
+/** The parsed ros2msg definitions of a CDR channel. */
+export function definitions(channel) {
+  return parse(channel.schema, { ros2: true });
+}
+
 /** A decoder for one advertised channel: (DataView) → object, or null for unknown encodings. */
-export function makeDecoder(channel) {
+export function makeDecoder(channel, defs) {
   if (channel.encoding === "cdr") {
-    const defs = parse(channel.schema, { ros2: true });
-    const reader = new MessageReader(defs);
+    const reader = new MessageReader(defs ?? definitions(channel));
     return (view) => reader.readMessage(view);
   }
   if (channel.encoding === "json") {

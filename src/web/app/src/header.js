@@ -2,7 +2,7 @@
 import { h, setText, setAttr } from "./dom.js";
 import { store, FUSION_STATE } from "./store.js";
 
-export function createHeader(root, { onFocus }) {
+export function createHeader(root, { onFocus, sensorCounts }) {
   const conn = h("span.conn", { testid: "connection-state", "data-state": "connecting" }, "Connecting…");
   const role = h("span.role", null);
   const banner = h("div.readonly-banner", { testid: "readonly-banner", hidden: true },
@@ -55,7 +55,10 @@ export function createHeader(root, { onFocus }) {
         setText(el.state, stateName);
         setAttr(el.root, "data-fusion", live ? String(fs ?? "") : "none");
         const hgt = sub.model?.height_m;
-        setText(el.info, hgt ? `${hgt.toFixed(2)} m` : "");
+        const c = sensorCounts?.(id);
+        const sensors = c && c.alive + c.stale + c.missing ? (c.stale || c.missing ? ` · ${c.stale + c.missing} sensor${c.stale + c.missing > 1 ? "s" : ""} ✕` : ` · ${c.alive} sensors`) : "";
+        setText(el.info, (hgt ? `${hgt.toFixed(2)} m` : "") + sensors);
+        setAttr(el.root, "data-sensors", c && (c.stale || c.missing) ? "problem" : "ok");
         el.root.classList.toggle("focused", store.focus === id);
       }
     },

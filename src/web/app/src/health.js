@@ -16,8 +16,9 @@ const BADGES = [
 
 export function createHealth(root) {
   const tbody = h("tbody");
-  const filter = h("select.small", { testid: "health-filter", onchange: () => { store.dirty.sensors = true; } },
-    h("option", { value: "all", text: "All subjects" }), h("option", { value: "focus", text: "Selected subject" }));
+  // Selected subject by default: 150 rows (10 subjects) relaid out twice a second cost frames.
+  const filter = h("select.small", { testid: "health-filter", onchange: () => { store.dirty.sensors = true; lastNumbers = -1e9; } },
+    h("option", { value: "focus", text: "Selected subject" }), h("option", { value: "all", text: "All subjects" }));
   root.replaceChildren(
     h("div.panel-tools", null, filter,
       h("span.legend-inline", null, h("i.state-dot.alive"), "alive ", h("i.state-dot.stale"), "stale ", h("i.state-dot.missing"), "missing")),
@@ -28,7 +29,7 @@ export function createHealth(root) {
   const rows = new Map(); // "sub-sensor" → row
   const staleAt = new Map();
   const states = new Map();
-  let lastNumbers = -1e9, pendingNumbers = true;
+  let lastNumbers = -1e9, pendingNumbers = true, shownFocus = null;
 
   function rowFor(sid, sensorId, segIndex) {
     const key = `${sid}-${sensorId}`;
@@ -105,6 +106,7 @@ export function createHealth(root) {
         for (const sub of store.subjects.values()) discover(sub);
       }
       const onlyFocus = filter.value === "focus";
+      if (store.focus !== shownFocus) { shownFocus = store.focus; lastNumbers = -1e9; pendingNumbers = true; }
       // the numbers at most twice a second: a 150-row table relaid out at 25 Hz costs frames
       const numbers = (store.dirty.status || store.dirty.sensors || store.dirty.model || pendingNumbers) && now - lastNumbers >= 500;
       if (store.dirty.status || store.dirty.sensors || store.dirty.model || store.dirty.subjects) pendingNumbers = true;
@@ -116,6 +118,7 @@ export function createHealth(root) {
         if (!numbers) continue;
         const hide = onlyFocus && r.sid !== store.focus;
         if (r.el.hidden !== hide) r.el.hidden = hide;
+        if (hide) continue;
         const seg = SEGMENTS[r.segIndex];
         setText(r.cells[2], seg ? titleCase(seg) : "—");
         const js = sub.sensors?.sensors?.find((s) => s.sensor_id === r.sensorId);
@@ -139,6 +142,12 @@ export function createHealth(root) {
         }
         setText(r.cells[10], js?.battery_pct == null ? "—" : `${Math.round(js.battery_pct)} %`);
       }
+    },
+    /** {alive, stale, missing} counts of one subject's sensors, as the table shows them. */
+    counts(sid) {
+      const c = { alive: 0, stale: 0, missing: 0 };
+      for (const r of bySubject.get(sid) ?? []) c[states.get(r.key) ?? "missing"]++;
+      return c;
     },
     state(sid, sensorId) {
       const st = states.get(`${sid}-${sensorId}`);

@@ -3,12 +3,12 @@
 import { plain } from "./decode.js";
 import { store } from "./store.js";
 
-export function installHooks({ avatar, plots, health, calibration, perf, focus }) {
+export function installHooks({ avatar, plots, health, calibration, perf, focus, fullSkeleton }) {
   window.twistmocap = {
     get connected() { return store.conn.connected; },
     get operator() { return store.conn.operator; },
     subjects: () => store.order.slice(),
-    latestSkeleton: (id) => { const s = store.subjects.get(id)?.skeleton; return s ? plain(s) : null; },
+    latestSkeleton: (id) => { const s = fullSkeleton(store.subjects.get(id)); return s ? plain(s) : null; },
     plotted: (id) => plots.plotted(id),
     avatarSegment: (id, i) => avatar?.segment(id, i) ?? null,
     sensorState: (id, sensor) => health.state(id, sensor),
@@ -21,5 +21,6 @@ export function installHooks({ avatar, plots, health, calibration, perf, focus }
     selectPlots: (bases, planes) => plots.select(bases, planes),
     focus: (id) => focus(id),
     get webgl() { return avatar ? avatar.webgl : null; },
+    get avatarDrawnBy() { return avatar ? avatar.drawnBy : null; },
   };
 }

@@ -13,6 +13,7 @@ import { createGait } from "./gait.js";
 import { createEvents } from "./events.js";
 import { createPerf } from "./perf.js";
 import { installHooks } from "./hooks.js";
+import { makeSkeletonReader, copySkeleton, differences } from "./fastskel.js";
 
 const $ = (id) => document.getElementById(id);
 // ?off=avatar,plots,health,panels: switch parts off to see what a frame costs (diagnostics)
@@ -25,10 +26,12 @@ function onMessage(kind, msg) {
   const d = store.dirty;
   switch (kind) {
     case "skeleton": {
-      const sub = subject(msg.subject_id);
-      sub.skeleton = msg;
+      // msg is the message's bytes (a DataView): read in place, decoded fully only on demand
+      const sub = subject(skel.reader ? skel.reader.subjectId(msg) : skel.full(msg).subject_id);
+      sub.skeleton = readSkeleton(msg, sub.skeleton);
+      sub.skeletonRaw = msg;
       sub.skeletonMs = wallMs();
-      plots.push(msg);
+      plots.push(sub.skeleton);
       undrawn.add(sub);
       health.onSkeleton(sub, sub.skeletonMs);
       d.skeleton = true;
@@ -77,10 +80,46 @@ function onMessage(kind, msg) {
   }
 }
 
+// The skeleton channel: fast in-place reader (checked once against the generic decoder).
+const skel = { reader: null, full: null, checked: false };
+function onChannel(kind, defs, full) {
+  if (kind !== "skeleton") return;
+  skel.full = full;
+  skel.checked = false;
+  try {
+    skel.reader = makeSkeletonReader(defs);
+  } catch (e) {
+    console.warn(`skeleton: generic decoding (${e.message})`);
+    skel.reader = null;
+  }
+}
+function readSkeleton(view, into) {
+  if (!skel.reader) return copySkeleton(skel.full(view), into ?? emptySkeleton());
+  const sk = skel.reader.readInto(view, into ?? skel.reader.create());
+  if (!skel.checked) {
+    skel.checked = true;
+    const diff = differences(skel.full(view), sk);
+    if (diff.length) {
+      console.warn(`skeleton: the fast reader disagrees with the schema's decoder (${diff.slice(0, 3).join("; ")}): generic decoding`);
+      skel.reader = null;
+      return copySkeleton(skel.full(view), sk);
+    }
+  }
+  return sk;
+}
+function emptySkeleton() {
+  return {
+    segments: Array.from({ length: 15 }, () => ({ world_p_segment: {}, world_r_segment: {} })),
+    joints: Array.from({ length: 14 }, () => ({})),
+  };
+}
+
 // ---- build the page -------------------------------------------------------------------------
-const header = createHeader($("header"), { onFocus: focus });
+const header = createHeader($("header"), { onFocus: focus, sensorCounts: (id) => health.counts(id) });
 const link = connect({
   onMessage,
+  onChannel,
+  rawChannel: (kind) => kind === "skeleton",
   onState(s) {
     Object.assign(store.conn, s);
     store.dirty.conn = true;
@@ -98,7 +137,7 @@ const publish = (kind, obj) => {
 
 let avatar = null;
 try {
-  avatar = createAvatar($("avatar"), { onNeedRender: () => (needRender = true) });
+  avatar = createAvatar($("avatar"), { onNeedRender: () => (needRender = true), onFrameDrawn: (ms) => onFrameDrawn(ms) });
 } catch (e) {
   $("avatar").append(h("div.error-line", { text: `3D view unavailable (WebGL): ${e.message}` }));
 }
@@ -121,7 +160,7 @@ function focus(id) {
   store.dirty.subjects = true;
 }
 
-installHooks({ avatar, plots, health, calibration, perf, focus });
+installHooks({ avatar, plots, health, calibration, perf, focus, fullSkeleton: (sub) => (sub?.skeletonRaw && skel.full ? skel.full(sub.skeletonRaw) : null) });
 if (OFF.has("debug")) window.__twistmocapAvatar = avatar;
 
 const ro = new ResizeObserver(() => {
@@ -135,6 +174,12 @@ const ro = new ResizeObserver(() => {
 for (const id of ["avatar", "plots", "gait"]) ro.observe($(id));
 
 // ---- the animation frame ------------------------------------------------------------------------
+const inFlight = { ms: new Float64Array(256), n: 0 };
+function onFrameDrawn(endMs) {
+  perf.avatarFrame();
+  for (let i = 0; i < inFlight.n; i++) if (Number.isFinite(inFlight.ms[i])) perf.latency(endMs - inFlight.ms[i]);
+  inFlight.n = 0;
+}
 let lastFocus = null, lastSlow = 0, lastPlot = -1e9, lastAvatar = -1e9, lastFrameT = 0, lastRendered = false;
 const AVATAR_MIN_MS = Number(new URLSearchParams(location.search).get("avatar_ms") ?? 0);
 const list = [];
@@ -151,28 +196,27 @@ function frame(t) {
     d.subjects = d.rom = d.gait = d.calibration = d.events = true;
   }
   let rendered = false;
-  // Behind (the last frame took > 25 ms) and the 3D was drawn last frame: skip it this frame.
-  // With software GL the WebGL frame is read back synchronously at commit, so a frame without
-  // it is cheap: the page stays responsive and the 3D runs at half the page's rate.
-  const behind = lastRendered && t - lastFrameT > 25;
+  // Drawing on the main thread and behind (the last frame took > 25 ms) with the 3D drawn last
+  // frame: skip it this frame (software GL reads the WebGL frame back synchronously at commit,
+  // so a frame without it is cheap). With the render worker the worker paces itself (busy).
+  const behind = avatar?.drawnBy === "main thread" && lastRendered && t - lastFrameT > 25;
   lastFrameT = t;
-  if (avatar && !OFF.has("avatar") && !behind && t - lastAvatar >= AVATAR_MIN_MS && (d.skeleton || d.model || d.subjects || needRender)) {
+  if (avatar && !OFF.has("avatar") && !behind && !avatar.busy && t - lastAvatar >= AVATAR_MIN_MS &&
+      (d.skeleton || d.model || d.subjects || needRender)) {
     list.length = 0;
     for (const id of store.order) list.push(store.subjects.get(id));
     avatar.update(list);
-    avatar.render(list);
-    rendered = true;
-    needRender = false;
-    lastAvatar = t;
-  }
-  if (undrawn.size && (rendered || !avatar)) {
-    const end = wallMs();
-    for (const sub of undrawn) {
-      const ms = end - nsToMs(sub.skeleton.first_sample_publish_stamp_ns);
-      if (Number.isFinite(ms)) perf.latency(ms);
-    }
+    // the skeletons this frame draws for the first time: their latency when the frame is drawn
+    inFlight.n = 0;
+    for (const sub of undrawn) if (inFlight.n < inFlight.ms.length) inFlight.ms[inFlight.n++] = nsToMs(sub.skeleton.first_sample_publish_stamp_ns);
     undrawn.clear();
+    if (avatar.render(list)) {
+      rendered = true;
+      needRender = false;
+      lastAvatar = t;
+    }
   }
+  if (!avatar && undrawn.size) undrawn.clear();
   // the curves at most every 33 ms (≥ 25 Hz asked; more only costs the compositor)
   if (!OFF.has("plots") && t - lastPlot >= 30 && plots.redraw()) lastPlot = t;
   if (!OFF.has("health")) health.update(now);

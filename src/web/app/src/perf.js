@@ -14,7 +14,7 @@ function quantile(a, n, q) {
 
 export function createPerf() {
   const intervals = new Float64Array(N), work = new Float64Array(N), lat = new Float64Array(N);
-  let ni = 0, nw = 0, nl = 0, frames = 0, renders = 0, lastT = null;
+  let ni = 0, nw = 0, nl = 0, frames = 0, renders = 0, lastT = null, avatarFrames = 0, since = performance.now();
   let bucketStart = null, bucketCount = 0, minPerSec = null;
   return {
     /** Called at the top of every animation frame with its timestamp. */
@@ -36,6 +36,10 @@ export function createPerf() {
       work[nw++ % N] = ms;
       if (rendered) renders++;
     },
+    /** A 3D frame drawn (on the main thread or by the render worker). */
+    avatarFrame() {
+      avatarFrames++;
+    },
     latency(ms) {
       lat[nl++ % N] = ms;
     },
@@ -43,6 +47,8 @@ export function createPerf() {
       const mi = median(intervals, Math.min(ni, N));
       return {
         frames, renders,
+        avatar_frames: avatarFrames,
+        avatar_fps: avatarFrames / Math.max(1e-3, (performance.now() - since) / 1000),
         fps_p50: mi ? 1000 / mi : null,
         fps_min_1s: minPerSec,
         render_ms_p50: median(work, Math.min(nw, N)),
@@ -51,7 +57,8 @@ export function createPerf() {
       };
     },
     reset() {
-      ni = nw = nl = frames = renders = 0;
+      ni = nw = nl = frames = renders = avatarFrames = 0;
+      since = performance.now();
       lastT = null;
       bucketStart = null;
       bucketCount = 0;
