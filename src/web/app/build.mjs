@@ -1,5 +1,5 @@
 // Bundle the dashboard page: node src/web/app/build.mjs --out DIR → DIR/index.html, app.js,
-// avatar-worker.js, app.css (minified, no source maps, nothing fetched at run time). Offline once
+// app.css (minified, no source maps, nothing fetched at run time). Offline once
 // `npm ci --prefix src/web/app` has run; the output depends only on the sources and the lock file.
 import { build } from "esbuild";
 import { copyFile, mkdir, readdir, rm } from "node:fs/promises";
@@ -15,7 +15,7 @@ if (at < 0 || !args[at + 1]) {
 }
 const out = resolve(args[at + 1]);
 await mkdir(out, { recursive: true });
-for (const f of await readdir(out)) if (/^(app|avatar-worker)\.(js|css)(\.map)?$/.test(f)) await rm(join(out, f));
+for (const f of await readdir(out)) if (/^app\.(js|css)(\.map)?$/.test(f)) await rm(join(out, f));
 
 const common = {
   absWorkingDir: here,
@@ -31,15 +31,6 @@ await build({
   ...common,
   entryPoints: [join(here, "src/main.js")],
   outfile: join(out, "app.js"),
-  format: "iife",
-  platform: "browser",
-  define: { "process.env.NODE_ENV": '"production"', global: "globalThis" },
-});
-// the 3D view's render worker (same-origin file: the server's CSP allows no blob: workers)
-await build({
-  ...common,
-  entryPoints: [join(here, "src/avatar-worker.js")],
-  outfile: join(out, "avatar-worker.js"),
   format: "iife",
   platform: "browser",
   define: { "process.env.NODE_ENV": '"production"', global: "globalThis" },

@@ -32,12 +32,11 @@ export function createAvatar(container, { onNeedRender, onFrameDrawn }) {
   canvas.dataset.testid = "avatar-canvas";
   container.append(canvas);
 
-  // The scene on the page: its vertex arrays are what the test hooks read. It is drawn here, or
-  // by the render worker (avatar-worker.js) when the browser can hand the canvas over to one.
+  // The scene: its vertex arrays are what the test hooks read. (Drawing it in a worker on an
+  // OffscreenCanvas was tried: with SwiftShader each frame cost the GPU process more and the page
+  // was slower, so it is drawn here.)
   const { scene, grid, axes, bones, balls } = buildScene();
-  const view = params.get("worker") !== "0" && canvas.transferControlToOffscreen && typeof Worker !== "undefined"
-    ? workerView(canvas, { antialias, pixelRatio, onFrameDrawn, onNeedRender, sizes: [bones.pos.length, balls.pos.length] })
-    : localView(canvas, { antialias, pixelRatio, scene, onFrameDrawn });
+  const view = localView(canvas, { antialias, pixelRatio, scene, onFrameDrawn });
 
   const camera = new THREE.PerspectiveCamera(40, 1, 0.05, 200);
   camera.up.set(0, 0, 1); // our world is z up, x forward, y left
@@ -189,17 +188,17 @@ export function createAvatar(container, { onNeedRender, onFrameDrawn }) {
       bones.commit();
       balls.commit();
     },
-    /** Draw (or hand to the worker) the current state; false when the worker is still busy. */
+    /** Draw the current state (true: drawn). */
     render(subjects) {
       const sent = view.draw(bones, balls, cameraState(camera, camState), grid.position.y);
       if (labelsDirty || (mode === "world" && performance.now() - labelsAt > 250)) drawLabels(subjects);
       return sent;
     },
-    get busy() {
-      return view.busy;
-    },
     get drawnBy() {
       return view.mode;
+    },
+    get renderer() {
+      return view.renderer; // diagnostics
     },
     get webgl() {
       return view.webgl;
@@ -208,7 +207,7 @@ export function createAvatar(container, { onNeedRender, onFrameDrawn }) {
   function drawLabels(subjects) {
       labelsDirty = false;
       labelsAt = performance.now();
-      camera.updateMatrixWorld(); // the renderer does this, but it may be in the worker
+      camera.updateMatrixWorld();
       // name tags above the subjects (not following the head: redrawn only when the view changes)
       const w = labels.width, hgt = labels.height;
       lctx.clearRect(0, 0, w, hgt);
@@ -277,7 +276,7 @@ function localView(canvas, { antialias, pixelRatio, scene, onFrameDrawn }) {
   camera.up.set(0, 0, 1);
   return {
     mode: "main thread",
-    busy: false,
+    renderer,
     webgl: renderer.capabilities.isWebGL2 ? "webgl2" : "webgl",
     draw(bones, balls, cam, gridY) {
       camera.position.fromArray(cam.p);
@@ -294,61 +293,4 @@ function localView(canvas, { antialias, pixelRatio, scene, onFrameDrawn }) {
       renderer.setSize(w, h, false);
     },
   };
-}
-
-/**
- * Draw in a worker (OffscreenCanvas): each frame's vertices go over in buffers that come back
- * when the worker has drawn; while they are away the page does not queue more (the worker
- * draws at its own pace, the newest state each time).
- */
-function workerView(canvas, { antialias, pixelRatio, onFrameDrawn, onNeedRender, sizes }) {
-  const offscreen = canvas.transferControlToOffscreen();
-  const worker = new Worker("avatar-worker.js");
-  let bufs = null; // home when not null
-  const v = {
-    mode: "worker",
-    busy: true,
-    webgl: null,
-    error: null,
-    colorsSent: 0,
-    draw(bones, balls, cam, gridY) {
-      if (!bufs) return false;
-      const b = bufs;
-      bufs = null;
-      v.busy = true;
-      const nbv = bones.used * bones.nv * 3, nlv = balls.used * balls.nv * 3;
-      b.bonesPos.set(bones.pos.subarray(0, nbv));
-      b.bonesNrm.set(bones.nrm.subarray(0, nbv));
-      b.bonesCol.set(bones.col.subarray(0, nbv));
-      b.ballsPos.set(balls.pos.subarray(0, nlv));
-      b.ballsNrm.set(balls.nrm.subarray(0, nlv));
-      b.ballsCol.set(balls.col.subarray(0, nlv));
-      worker.postMessage({ type: "frame", camera: cam, gridY, colors: true, bonesCount: bones.used, ballsCount: balls.used, ...b },
-        [b.bonesPos.buffer, b.bonesNrm.buffer, b.bonesCol.buffer, b.ballsPos.buffer, b.ballsNrm.buffer, b.ballsCol.buffer]);
-      return true;
-    },
-    resize(w, h, pr) {
-      worker.postMessage({ type: "resize", width: w, height: h, pixelRatio: pr });
-    },
-  };
-  worker.onmessage = (e) => {
-    const m = e.data;
-    if (m.type === "ready") {
-      v.webgl = m.webgl;
-      const f = (n) => new Float32Array(n);
-      const [nb, nl] = sizes;
-      bufs = { bonesPos: f(nb), bonesNrm: f(nb), bonesCol: f(nb), ballsPos: f(nl), ballsNrm: f(nl), ballsCol: f(nl) };
-      v.busy = false;
-      onNeedRender();
-    } else if (m.type === "done") {
-      bufs = { bonesPos: m.bonesPos, bonesNrm: m.bonesNrm, bonesCol: m.bonesCol, ballsPos: m.ballsPos, ballsNrm: m.ballsNrm, ballsCol: m.ballsCol };
-      v.busy = false;
-      onFrameDrawn?.(m.endMs);
-    } else if (m.type === "error") {
-      v.error = m.message;
-      console.error(`3D worker: ${m.message}`);
-    }
-  };
-  worker.postMessage({ type: "init", canvas: offscreen, width: 300, height: 150, antialias, pixelRatio }, [offscreen]);
-  return v;
 }

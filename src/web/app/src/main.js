@@ -196,12 +196,12 @@ function frame(t) {
     d.subjects = d.rom = d.gait = d.calibration = d.events = true;
   }
   let rendered = false;
-  // Drawing on the main thread and behind (the last frame took > 25 ms) with the 3D drawn last
-  // frame: skip it this frame (software GL reads the WebGL frame back synchronously at commit,
-  // so a frame without it is cheap). With the render worker the worker paces itself (busy).
-  const behind = avatar?.drawnBy === "main thread" && lastRendered && t - lastFrameT > 25;
+  // Behind (the last frame took > 25 ms) with the 3D drawn last frame: skip it this frame
+  // (software GL reads the WebGL frame back synchronously at commit, so a frame without it is
+  // cheap): the page stays responsive, the 3D runs at half the page's rate.
+  const behind = lastRendered && t - lastFrameT > 25;
   lastFrameT = t;
-  if (avatar && !OFF.has("avatar") && !behind && !avatar.busy && t - lastAvatar >= AVATAR_MIN_MS &&
+  if (avatar && !OFF.has("avatar") && !behind && t - lastAvatar >= AVATAR_MIN_MS &&
       (d.skeleton || d.model || d.subjects || needRender)) {
     list.length = 0;
     for (const id of store.order) list.push(store.subjects.get(id));

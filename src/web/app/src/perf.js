@@ -36,7 +36,7 @@ export function createPerf() {
       work[nw++ % N] = ms;
       if (rendered) renders++;
     },
-    /** A 3D frame drawn (on the main thread or by the render worker). */
+    /** A 3D frame drawn. */
     avatarFrame() {
       avatarFrames++;
     },

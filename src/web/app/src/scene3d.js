@@ -1,6 +1,5 @@
-// The 3D scene, built the same way on the page (the source of truth: the vertex arrays the
-// test hooks read) and in the render worker (which draws it): lights, floor grid, axes and the
-// two batches (segments and joint balls) of all subjects.
+// The 3D scene: lights, floor grid, axes and the two batches (segments and joint balls) of all
+// subjects.
 import * as THREE from "three";
 import { Batch, prismTemplate, ballTemplate } from "./batch.js";
 
@@ -39,7 +38,7 @@ export function makeRenderer(canvas, { antialias, pixelRatio }) {
   return renderer;
 }
 
-/** The camera as plain numbers (what the worker needs to draw what the page's camera sees). */
+/** The camera as plain numbers (position, orientation, projection). */
 export function cameraState(camera, out) {
   out.p = camera.position.toArray(out.p);
   out.q = camera.quaternion.toArray(out.q);
@@ -48,16 +47,4 @@ export function cameraState(camera, out) {
   out.near = camera.near;
   out.far = camera.far;
   return out;
-}
-
-export function applyCamera(camera, s) {
-  camera.position.fromArray(s.p);
-  camera.quaternion.fromArray(s.q);
-  if (camera.fov !== s.fov || camera.aspect !== s.aspect || camera.near !== s.near || camera.far !== s.far) {
-    camera.fov = s.fov;
-    camera.aspect = s.aspect;
-    camera.near = s.near;
-    camera.far = s.far;
-    camera.updateProjectionMatrix();
-  }
 }
