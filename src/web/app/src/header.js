@@ -56,8 +56,10 @@ export function createHeader(root, { onFocus, sensorCounts }) {
         setAttr(el.root, "data-fusion", live ? String(fs ?? "") : "none");
         const hgt = sub.model?.height_m;
         const c = sensorCounts?.(id);
-        const sensors = c && c.alive + c.stale + c.missing ? (c.stale || c.missing ? ` · ${c.stale + c.missing} sensor${c.stale + c.missing > 1 ? "s" : ""} ✕` : ` · ${c.alive} sensors`) : "";
-        setText(el.info, (hgt ? `${hgt.toFixed(2)} m` : "") + sensors);
+        const bad = c ? c.stale + c.missing : 0;
+        setText(el.info, c && c.alive + bad ? (bad ? `${bad} sensor${bad > 1 ? "s" : ""} ✕` : `${c.alive} ✓`) : "");
+        const title = `Subject ${id}${hgt ? ` · ${hgt.toFixed(2)} m` : ""}${c ? ` · sensors: ${c.alive} alive, ${c.stale} stale, ${c.missing} missing` : ""}`;
+        if (el.root.title !== title) el.root.title = title;
         setAttr(el.root, "data-sensors", c && (c.stale || c.missing) ? "problem" : "ok");
         el.root.classList.toggle("focused", store.focus === id);
       }
