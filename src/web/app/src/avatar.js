@@ -4,7 +4,7 @@
 // colours when a segment changes state) are rewritten: no allocation in the frame path.
 import * as THREE from "three";
 import { OrbitControls } from "three/examples/jsm/controls/OrbitControls.js";
-import { buildScene, makeRenderer, cameraState, SEG, BALLS, END_SEGMENTS, MAX_SUBJECTS } from "./scene3d.js";
+import { buildScene, makeRenderer, SEG, BALLS, END_SEGMENTS, MAX_SUBJECTS } from "./scene3d.js";
 
 export const VALIDITY = ["measured", "inferred", "stale", "invalid"];
 export const VALIDITY_COLOR = { measured: "#2fa866", inferred: "#9a86d6", stale: "#f0a431", invalid: "#d9473f" };
@@ -36,7 +36,7 @@ export function createAvatar(container, { onNeedRender, onFrameDrawn }) {
   // OffscreenCanvas was tried: with SwiftShader each frame cost the GPU process more and the page
   // was slower, so it is drawn here.)
   const { scene, grid, axes, bones, balls } = buildScene();
-  const view = localView(canvas, { antialias, pixelRatio, scene, onFrameDrawn });
+  const renderer = makeRenderer(canvas, { antialias, pixelRatio });
 
   const camera = new THREE.PerspectiveCamera(40, 1, 0.05, 200);
   camera.up.set(0, 0, 1); // our world is z up, x forward, y left
@@ -51,7 +51,6 @@ export function createAvatar(container, { onNeedRender, onFrameDrawn }) {
     onNeedRender();
   });
   controls.update();
-  const camState = {};
 
   const colors = Object.fromEntries(VALIDITY.map((v) => [v, new THREE.Color(VALIDITY_COLOR[v])]));
 
@@ -190,19 +189,13 @@ export function createAvatar(container, { onNeedRender, onFrameDrawn }) {
     },
     /** Draw the current state (true: drawn). */
     render(subjects) {
-      const sent = view.draw(bones, balls, cameraState(camera, camState), grid.position.y);
+      renderer.render(scene, camera);
+      onFrameDrawn?.(performance.timeOrigin + performance.now());
       if (labelsDirty || (mode === "world" && performance.now() - labelsAt > 250)) drawLabels(subjects);
-      return sent;
+      return true;
     },
-    get drawnBy() {
-      return view.mode;
-    },
-    get renderer() {
-      return view.renderer; // diagnostics
-    },
-    get webgl() {
-      return view.webgl;
-    },
+    renderer, // diagnostics
+    webgl: renderer.capabilities.isWebGL2 ? "webgl2" : "webgl",
   };
   function drawLabels(subjects) {
       labelsDirty = false;
@@ -233,7 +226,7 @@ export function createAvatar(container, { onNeedRender, onFrameDrawn }) {
     resize() {
       const w = container.clientWidth, hgt = container.clientHeight;
       if (w === 0 || hgt === 0) return;
-      view.resize(w, hgt, pixelRatio);
+      renderer.setSize(w, hgt, false);
       labelsDirty = true;
       labels.width = w;
       labels.height = hgt;
@@ -267,30 +260,4 @@ export function createAvatar(container, { onNeedRender, onFrameDrawn }) {
       };
     },
   });
-}
-
-/** Draw on the page's main thread. */
-function localView(canvas, { antialias, pixelRatio, scene, onFrameDrawn }) {
-  const renderer = makeRenderer(canvas, { antialias, pixelRatio });
-  const camera = new THREE.PerspectiveCamera(40, 1, 0.05, 200);
-  camera.up.set(0, 0, 1);
-  return {
-    mode: "main thread",
-    renderer,
-    webgl: renderer.capabilities.isWebGL2 ? "webgl2" : "webgl",
-    draw(bones, balls, cam, gridY) {
-      camera.position.fromArray(cam.p);
-      camera.quaternion.fromArray(cam.q);
-      if (camera.aspect !== cam.aspect) {
-        camera.aspect = cam.aspect;
-        camera.updateProjectionMatrix();
-      }
-      renderer.render(scene, camera);
-      onFrameDrawn?.(performance.timeOrigin + performance.now());
-      return true;
-    },
-    resize(w, h) {
-      renderer.setSize(w, h, false);
-    },
-  };
 }

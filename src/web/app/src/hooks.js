@@ -21,6 +21,5 @@ export function installHooks({ avatar, plots, health, calibration, perf, focus, 
     selectPlots: (bases, planes) => plots.select(bases, planes),
     focus: (id) => focus(id),
     get webgl() { return avatar ? avatar.webgl : null; },
-    get avatarDrawnBy() { return avatar ? avatar.drawnBy : null; },
   };
 }

@@ -38,8 +38,11 @@ export function createPlots(container, pickerEl, { getModel, onChange }) {
     if (!r) rings.set(id, (r = new Ring()));
     const ns = BigInt(sk.frame_stamp_ns);
     if (epochNs == null) epochNs = ns;
+    const t = Number(ns - epochNs) / 1e9;
+    // time went back by more than a second (another server, a replay): start the curves again
+    if (r.n > 0 && t < r.t[(r.head - 1 + CAP) % CAP] - 1) r.n = 0;
     const i = r.head;
-    r.t[i] = Number(ns - epochNs) / 1e9;
+    r.t[i] = t;
     const base = i * NJ * NC;
     const js = sk.joints;
     for (let j = 0; j < NJ; j++) {

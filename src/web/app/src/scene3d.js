@@ -37,14 +37,3 @@ export function makeRenderer(canvas, { antialias, pixelRatio }) {
   renderer.setPixelRatio(pixelRatio);
   return renderer;
 }
-
-/** The camera as plain numbers (position, orientation, projection). */
-export function cameraState(camera, out) {
-  out.p = camera.position.toArray(out.p);
-  out.q = camera.quaternion.toArray(out.q);
-  out.fov = camera.fov;
-  out.aspect = camera.aspect;
-  out.near = camera.near;
-  out.far = camera.far;
-  return out;
-}
