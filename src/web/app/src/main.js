@@ -49,7 +49,12 @@ function onMessage(kind, msg) {
       d.calibration = true;
       break;
     case "model":
-      for (const m of msg.subjects ?? []) subject(m.subject_id).model = m;
+      for (const m of msg.subjects ?? []) {
+        // the panels index segments and joints by their ids: order them so
+        m.segments?.sort((a, b) => (a.index ?? 0) - (b.index ?? 0));
+        m.joints?.sort((a, b) => (a.index ?? 0) - (b.index ?? 0));
+        subject(m.subject_id).model = m;
+      }
       d.model = true;
       needRender = true;
       plots.modelChanged();
