@@ -94,13 +94,8 @@ export function createAvatar(container, { onNeedRender, onFrameDrawn }) {
     const slot = slotFor(sub.id, index);
     const segs = sub.model?.segments;
     const base = index * SEG;
-    if (mode === "world") off.set(0, 0, 0);
-    else if (sk && sk.segments[0].valid) {
-      // side by side: the pelvis above its slot on the floor (walking turns into a treadmill)
-      const pp = sk.segments[0].world_p_segment;
-      off.set(-pp.x, -index * SPACING_M - pp.y, 0);
-    } else if (slot.offX !== undefined && slot.index === index) off.set(slot.offX, slot.offY, 0);
-    else off.set(0, -index * SPACING_M, 0);
+    // pass 1: the poses (our world frame) into the slot
+    let minZ = Infinity;
     for (let i = 0; i < SEG; i++) {
       const seg = sk?.segments[i];
       const model = segs?.[i];
@@ -109,29 +104,20 @@ export function createAvatar(container, { onNeedRender, onFrameDrawn }) {
       else if (seg.stale) state = "stale";
       else if (model && model.sensor_id === 0) state = "inferred";
       else state = "measured";
+      const j = i * 3;
       if (seg && seg.valid) {
         const t = model?.tip_in_segment ?? DEFAULT_TIPS[i][0];
-        const r = model?.radius_m ?? DEFAULT_TIPS[i][1];
         const wp = seg.world_p_segment, wq = seg.world_r_segment;
         p.set(wp.x, wp.y, wp.z);
         q.set(wq.x, wq.y, wq.z, wq.w);
         if (q.lengthSq() < 1e-12) q.identity();
         else q.normalize();
         tip.set(t[0], t[1], t[2]).applyQuaternion(q).add(p);
-        const j = i * 3;
         slot.origin[j] = p.x; slot.origin[j + 1] = p.y; slot.origin[j + 2] = p.z;
         slot.tip[j] = tip.x; slot.tip[j + 1] = tip.y; slot.tip[j + 2] = tip.z;
         slot.everValid[i] = true;
-        writeSegment(index, slot, i, r * 0.7);
-      } else if (!slot.everValid[i]) {
-        bones.hide(base + i);
-        balls.hide(index * BALLS + i);
-        if (TIP_BALL[i] >= 0) balls.hide(index * BALLS + TIP_BALL[i]);
-      } else {
-        // invalid now: hold the last pose drawn (re-offset in case the row changed), coloured invalid
-        const r = model?.radius_m ?? DEFAULT_TIPS[i][1];
-        writeSegment(index, slot, i, r * 0.7);
       }
+      if (slot.everValid[i]) minZ = Math.min(minZ, slot.origin[j + 2], slot.tip[j + 2]);
       if (slot.state[i] !== state || slot.colorIndex !== index) {
         slot.state[i] = state;
         bones.color(base + i, colors[state]);
@@ -139,15 +125,30 @@ export function createAvatar(container, { onNeedRender, onFrameDrawn }) {
         if (TIP_BALL[i] >= 0) balls.color(index * BALLS + TIP_BALL[i], colors[state]);
       }
     }
+    // where it is drawn: side by side, the pelvis above the subject's slot and the lowest point
+    // on the floor (walking turns into a treadmill; the fusion's world origin may be anywhere)
+    if (mode === "world") off.set(0, 0, 0);
+    else if (slot.everValid[0] && Number.isFinite(minZ)) off.set(-slot.origin[0], -index * SPACING_M - slot.origin[1], -minZ);
+    else off.set(0, -index * SPACING_M, 0);
+    // pass 2: the shapes
+    for (let i = 0; i < SEG; i++) {
+      const r = (segs?.[i]?.radius_m ?? DEFAULT_TIPS[i][1]) * 0.7;
+      if (slot.everValid[i]) writeSegment(index, slot, i, r); // invalid now: held at its last pose, coloured invalid
+      else {
+        bones.hide(base + i);
+        balls.hide(index * BALLS + i);
+        if (TIP_BALL[i] >= 0) balls.hide(index * BALLS + TIP_BALL[i]);
+      }
+    }
     slot.colorIndex = index;
     slot.seq = sk ? String(sk.frame_sequence) : "";
-    slot.offX = off.x; slot.offY = off.y;
+    slot.offX = off.x; slot.offY = off.y; slot.offZ = off.z;
   }
 
   function writeSegment(index, slot, i, r) {
     const j = i * 3, inst = index * SEG + i;
-    p.set(slot.origin[j] + off.x, slot.origin[j + 1] + off.y, slot.origin[j + 2]);
-    tip.set(slot.tip[j] + off.x, slot.tip[j + 1] + off.y, slot.tip[j + 2]);
+    p.set(slot.origin[j] + off.x, slot.origin[j + 1] + off.y, slot.origin[j + 2] + off.z);
+    tip.set(slot.tip[j] + off.x, slot.tip[j + 1] + off.y, slot.tip[j + 2] + off.z);
     dir.subVectors(tip, p);
     const len = dir.length();
     if (len > 1e-6) qs.setFromUnitVectors(Y, dir.multiplyScalar(1 / len));
@@ -164,10 +165,10 @@ export function createAvatar(container, { onNeedRender, onFrameDrawn }) {
     const mid = mode === "world" ? 0 : (-(n - 1) * SPACING_M) / 2;
     const span = Math.max(2.0, n * SPACING_M + 1.4); // metres to fit across
     const tanHalf = Math.tan((camera.fov * Math.PI) / 360);
-    const d = Math.max(span / (2 * tanHalf * camera.aspect), 2.1 / (2 * tanHalf)) + 0.5;
-    controls.target.set(0, mid, 0.85);
+    const d = Math.max(span / (2 * tanHalf * camera.aspect), 2.9 / (2 * tanHalf)) + 0.5; // ≥ 2.9 m tall in view
+    controls.target.set(0, mid, 0.9);
     grid.position.set(0, Math.round(mid), 0);
-    camera.position.set(d * 0.93, mid + d * 0.22, 0.85 + d * 0.3);
+    camera.position.set(d * 0.93, mid + d * 0.22, 0.9 + d * 0.25);
     controls.update();
   }
 
@@ -251,10 +252,10 @@ export function createAvatar(container, { onNeedRender, onFrameDrawn }) {
       // read back from the vertex buffer: the centres of the prism's two end rings
       const inst = slot.index * SEG + i;
       const o = bones.ringCentre(inst, 0, [0, 0, 0]), t = bones.ringCentre(inst, 1, [0, 0, 0]);
-      const ox = slot.offX ?? 0, oy = slot.offY ?? 0;
+      const ox = slot.offX ?? 0, oy = slot.offY ?? 0, oz = slot.offZ ?? 0;
       return {
-        origin: [o[0] - ox, o[1] - oy, o[2]],
-        tip: [t[0] - ox, t[1] - oy, t[2]],
+        origin: [o[0] - ox, o[1] - oy, o[2] - oz],
+        tip: [t[0] - ox, t[1] - oy, t[2] - oz],
         color: slot.state[i],
         frame_sequence: slot.seq,
       };

@@ -4,6 +4,7 @@ import { h, fmt, clock, nsToMs } from "./dom.js";
 import { store, focused, baseOf, sideOf, titleCase } from "./store.js";
 
 export const ASYMMETRY_LIMIT_PCT = 10;
+export const MIN_RANGE_DEG = 5;
 
 export function createRom(root, { publish }) {
   const tbody = h("tbody");
@@ -35,7 +36,7 @@ export function createRom(root, { publish }) {
         tbody.replaceChildren();
         return;
       }
-      info.textContent = `Subject ${sub.id} · ${rom.trial_frames} frames${rom.since_ns ? " since " + clock(nsToMs(rom.since_ns)) : ""} · asymmetry above ${ASYMMETRY_LIMIT_PCT} % highlighted`;
+      info.textContent = `Subject ${sub.id} · ${rom.trial_frames} frames${rom.since_ns && rom.since_ns !== "0" ? " since " + clock(nsToMs(rom.since_ns)) : ""} · asymmetry above ${ASYMMETRY_LIMIT_PCT} % highlighted (ranges ≥ ${MIN_RANGE_DEG}°)`;
       // pair left/right by joint base and component
       const rows = new Map();
       for (const a of rom.angles) {
@@ -54,11 +55,13 @@ export function createRom(root, { publish }) {
           const mx = Math.max(Math.abs(r.left.range_deg), Math.abs(r.right.range_deg));
           asym = mx > 0 ? (100 * Math.abs(r.left.range_deg - r.right.range_deg)) / mx : null;
         }
-        const high = asym != null && Math.abs(asym) > ASYMMETRY_LIMIT_PCT;
+        // a percentage of a range of a degree or two is noise: highlight only ranges ≥ 5°
+        const bigEnough = Math.max(Math.abs(r.left?.range_deg ?? 0), Math.abs(r.right?.range_deg ?? 0)) >= MIN_RANGE_DEG;
+        const high = asym != null && bigEnough && Math.abs(asym) > ASYMMETRY_LIMIT_PCT;
         const mid = r.none;
         return h("tr", { "data-joint": r.base, "data-component": r.component, class: high ? "asym-high" : null },
           h("td", { text: titleCase(r.base) }),
-          h("td", { text: `${r.angle.replace(/_/g, " ")} (${r.plane})` }),
+          h("td", { text: r.angle.replace(/_/g, " ") + (r.plane && r.plane !== "none" ? ` (${r.plane})` : "") }),
           mid ? [...cells(mid), h("td.muted", { colspan: "3", text: "midline" })] : [...cells(r.left), ...cells(r.right)],
           h("td.num.asym", { text: mid ? "" : fmt(asym, 1) }));
       }));
