@@ -17,7 +17,8 @@ export function createEvents(root) {
           h("span.ev-kind", { text: e.kind.replace(/_/g, " ") }),
           e.subject_id ? h("span.muted", { text: `S${e.subject_id}` }) : "",
           e.action ? h("code", { text: e.action }) : "",
-          e.sequence ? h("span.muted", { text: `#${e.sequence}` }) : "",
+          // a command's sequence number may be a 64-bit stamp: shown in full on hover only
+          e.sequence ? h("span.muted", { text: String(e.sequence).length > 6 ? "#…" + String(e.sequence).slice(-4) : `#${e.sequence}`, title: `sequence ${e.sequence}` }) : "",
           h("span", { text: e.message ?? "" })));
       }
       while (list.childElementCount > 200) list.lastChild.remove();
