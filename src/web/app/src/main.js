@@ -131,6 +131,7 @@ const link = connect({
   },
   onStatus(s) {
     store.statusLines.push(s);
+    if (store.statusLines.length > 100) store.statusLines.shift();
     if (s.level >= 1) header.toast(s.message, s.level);
   },
 });
