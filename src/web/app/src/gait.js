@@ -16,9 +16,9 @@ export function createGait(root, { publish }) {
   const reset = h("button.op", { testid: "gait-reset", onclick: () => { const s = focused(); publish("control", s ? { action: "reset_gait", subject_id: s.id } : { action: "reset_gait" }); } }, "Reset");
   root.replaceChildren(h("div", { testid: "gait-view" },
     h("div.panel-tools", null, reset),
-    h("table.data.compact", { testid: "gait-stats" },
-      h("thead", null, h("tr", null, ["Side", "Cycles", "Stride time (s)", "Cadence (steps/min)", "Last heel strike"].map((t) => h("th", { text: t })))),
-      stats),
+    h("div.table-wrap", null, h("table.data.compact", { testid: "gait-stats" },
+      h("thead", null, h("tr", null, ["Side", "Cycles", "Stride (s)", "Cadence (/min)", "Last strike"].map((t) => h("th", { text: t })))),
+      stats)),
     h("div.legend", null, h("span.legend-item", null, h("i.dot.left"), "left mean ± SD"),
       h("span.legend-item", null, h("i.dot.right"), "right mean ± SD"),
       h("span.muted", { text: "0 % and 100 %: heel strike of the same foot" })),

@@ -24,7 +24,7 @@ export function createHealth(root) {
       h("span.legend-inline", null, h("i.state-dot.alive"), "alive ", h("i.state-dot.stale"), "stale ", h("i.state-dot.missing"), "missing")),
     h("div.table-wrap", null,
       h("table.data", { testid: "health-table" },
-        h("thead", null, h("tr", null, ["Subj.", "Sensor", "Segment", "State", "Rate Hz", "Latency ms (p50/max)", "Received", "Rejected", "Deadline missed", "Filter", "Battery"].map((t) => h("th", { text: t })))),
+        h("thead", null, h("tr", null, [["Subj.", "subject id"], ["Sensor", "sensor id"], ["Segment"], ["State"], ["Rate Hz", "samples per second"], ["Latency ms", "sensor publish → dashboard, median / maximum"], ["Received"], ["Rejected", "samples the fusion refused (hover a number for why)"], ["Missed", "deadline missed: gaps longer than the IMU topic's deadline"], ["Filter", "orientation filter flags"], ["Battery"]].map(([t, title]) => h("th", { text: t, title })))),
         tbody)));
   const rows = new Map(); // "sub-sensor" → row
   const staleAt = new Map();
