@@ -4,17 +4,13 @@
 // colours when a segment changes state) are rewritten: no allocation in the frame path.
 import * as THREE from "three";
 import { OrbitControls } from "three/examples/jsm/controls/OrbitControls.js";
-import { Batch, prismTemplate, ballTemplate } from "./batch.js";
+import { buildScene, makeRenderer, SEG, BALLS, END_SEGMENTS, MAX_SUBJECTS } from "./scene3d.js";
 
 export const VALIDITY = ["measured", "inferred", "stale", "invalid"];
 export const VALIDITY_COLOR = { measured: "#2fa866", inferred: "#9a86d6", stale: "#f0a431", invalid: "#d9473f" };
-const SEG = 15;
 // A ball at every segment origin (the joints) and at the tips of the end segments.
-const END_SEGMENTS = [2, 5, 8, 11, 14]; // head, hands, feet
 const TIP_BALL = new Int8Array(SEG).fill(-1);
 END_SEGMENTS.forEach((s, k) => (TIP_BALL[s] = SEG + k));
-const BALLS = SEG + END_SEGMENTS.length;
-const MAX_SUBJECTS = 64;
 const SPACING_M = 1.2; // side by side: subjects k apart along −y (to their right)
 
 // Fallback model (a 1.75 m adult, z up, segment frames as the contract's example) until the
@@ -27,45 +23,35 @@ const DEFAULT_TIPS = [
   [[0, 0, -0.43], 0.07], [[0, 0, -0.42], 0.05], [[0.16, 0, -0.04], 0.04],
 ];
 
-export function createAvatar(container, { onNeedRender }) {
-  // No MSAA and an opaque canvas: with software GL (SwiftShader) both cost more than the whole
-  // scene; ?aa=1 turns antialiasing on for a real GPU.
-  const renderer = new THREE.WebGLRenderer({ antialias: /[?&]aa=1/.test(location.search), alpha: false, stencil: false, powerPreference: "high-performance" });
-  const pr = Number(new URLSearchParams(location.search).get("pr")) || Math.min(window.devicePixelRatio || 1, 1.5);
-  renderer.setPixelRatio(pr);
-  container.append(renderer.domElement);
-  renderer.domElement.dataset.testid = "avatar-canvas";
+export function createAvatar(container, { onNeedRender, onFrameDrawn }) {
+  let lastCount = -1, labelsDirty = true, labelsAt = 0;
+  const params = new URLSearchParams(location.search);
+  const antialias = params.get("aa") === "1";
+  const pixelRatio = Number(params.get("pr")) || Math.min(window.devicePixelRatio || 1, 1.5);
+  const canvas = document.createElement("canvas");
+  canvas.dataset.testid = "avatar-canvas";
+  container.append(canvas);
 
-  const scene = new THREE.Scene();
-  scene.background = new THREE.Color("#eef1f5");
+  // The scene: its vertex arrays are what the test hooks read. (Drawing it in a worker on an
+  // OffscreenCanvas was tried: with SwiftShader each frame cost the GPU process more and the page
+  // was slower, so it is drawn here.)
+  const { scene, grid, axes, bones, balls } = buildScene();
+  const renderer = makeRenderer(canvas, { antialias, pixelRatio });
+
   const camera = new THREE.PerspectiveCamera(40, 1, 0.05, 200);
   camera.up.set(0, 0, 1); // our world is z up, x forward, y left
   camera.position.set(4.2, -2.6, 1.9);
   let userMoved = false; // once the user orbits, the camera is no longer re-fitted to the row
-  const controls = new OrbitControls(camera, renderer.domElement);
+  const controls = new OrbitControls(camera, canvas);
   controls.target.set(0, 0, 0.9);
   controls.enableDamping = false;
   controls.addEventListener("start", () => (userMoved = true)); // the user's drag or wheel
-  controls.addEventListener("change", () => onNeedRender());
+  controls.addEventListener("change", () => {
+    labelsDirty = true;
+    onNeedRender();
+  });
   controls.update();
 
-  scene.add(new THREE.HemisphereLight("#ffffff", "#8a8f99", 2.2));
-  const sun = new THREE.DirectionalLight("#ffffff", 1.6);
-  sun.position.set(3, -2, 6);
-  scene.add(sun);
-
-  const grid = new THREE.GridHelper(20, 40, "#9aa3b0", "#c9d0da");
-  grid.rotation.x = Math.PI / 2; // GridHelper lies in x–z; our floor is x–y
-  scene.add(grid);
-  const axes = new THREE.AxesHelper(0.3); // x red (forward), y green (left), z blue (up)
-  scene.add(axes);
-
-  const material = new THREE.MeshLambertMaterial({ color: "#ffffff", vertexColors: true });
-  const bones = new Batch(prismTemplate(8), MAX_SUBJECTS * SEG, material);
-  const balls = new Batch(ballTemplate(), MAX_SUBJECTS * BALLS, material);
-  scene.add(bones.mesh, balls.mesh);
-  const dbgOff = new Set((new URLSearchParams(location.search).get("off3d") ?? "").split(","));
-  grid.visible = axes.visible = !dbgOff.has("grid");
   const colors = Object.fromEntries(VALIDITY.map((v) => [v, new THREE.Color(VALIDITY_COLOR[v])]));
 
   // Name tags: drawn on a 2D canvas over the 3D one (moving DOM elements every frame would make
@@ -108,13 +94,8 @@ export function createAvatar(container, { onNeedRender }) {
     const slot = slotFor(sub.id, index);
     const segs = sub.model?.segments;
     const base = index * SEG;
-    if (mode === "world") off.set(0, 0, 0);
-    else if (sk && sk.segments[0].valid) {
-      // side by side: the pelvis above its slot on the floor (walking turns into a treadmill)
-      const pp = sk.segments[0].world_p_segment;
-      off.set(-pp.x, -index * SPACING_M - pp.y, 0);
-    } else if (slot.offX !== undefined && slot.index === index) off.set(slot.offX, slot.offY, 0);
-    else off.set(0, -index * SPACING_M, 0);
+    // pass 1: the poses (our world frame) into the slot
+    let minZ = Infinity;
     for (let i = 0; i < SEG; i++) {
       const seg = sk?.segments[i];
       const model = segs?.[i];
@@ -123,29 +104,20 @@ export function createAvatar(container, { onNeedRender }) {
       else if (seg.stale) state = "stale";
       else if (model && model.sensor_id === 0) state = "inferred";
       else state = "measured";
+      const j = i * 3;
       if (seg && seg.valid) {
         const t = model?.tip_in_segment ?? DEFAULT_TIPS[i][0];
-        const r = model?.radius_m ?? DEFAULT_TIPS[i][1];
         const wp = seg.world_p_segment, wq = seg.world_r_segment;
         p.set(wp.x, wp.y, wp.z);
         q.set(wq.x, wq.y, wq.z, wq.w);
         if (q.lengthSq() < 1e-12) q.identity();
         else q.normalize();
         tip.set(t[0], t[1], t[2]).applyQuaternion(q).add(p);
-        const j = i * 3;
         slot.origin[j] = p.x; slot.origin[j + 1] = p.y; slot.origin[j + 2] = p.z;
         slot.tip[j] = tip.x; slot.tip[j + 1] = tip.y; slot.tip[j + 2] = tip.z;
         slot.everValid[i] = true;
-        writeSegment(index, slot, i, r * 0.7);
-      } else if (!slot.everValid[i]) {
-        bones.hide(base + i);
-        balls.hide(index * BALLS + i);
-        if (TIP_BALL[i] >= 0) balls.hide(index * BALLS + TIP_BALL[i]);
-      } else {
-        // invalid now: hold the last pose drawn (re-offset in case the row changed), coloured invalid
-        const r = model?.radius_m ?? DEFAULT_TIPS[i][1];
-        writeSegment(index, slot, i, r * 0.7);
       }
+      if (slot.everValid[i]) minZ = Math.min(minZ, slot.origin[j + 2], slot.tip[j + 2]);
       if (slot.state[i] !== state || slot.colorIndex !== index) {
         slot.state[i] = state;
         bones.color(base + i, colors[state]);
@@ -153,15 +125,30 @@ export function createAvatar(container, { onNeedRender }) {
         if (TIP_BALL[i] >= 0) balls.color(index * BALLS + TIP_BALL[i], colors[state]);
       }
     }
+    // where it is drawn: side by side, the pelvis above the subject's slot and the lowest point
+    // on the floor (walking turns into a treadmill; the fusion's world origin may be anywhere)
+    if (mode === "world") off.set(0, 0, 0);
+    else if (slot.everValid[0] && Number.isFinite(minZ)) off.set(-slot.origin[0], -index * SPACING_M - slot.origin[1], -minZ);
+    else off.set(0, -index * SPACING_M, 0);
+    // pass 2: the shapes
+    for (let i = 0; i < SEG; i++) {
+      const r = (segs?.[i]?.radius_m ?? DEFAULT_TIPS[i][1]) * 0.7;
+      if (slot.everValid[i]) writeSegment(index, slot, i, r); // invalid now: held at its last pose, coloured invalid
+      else {
+        bones.hide(base + i);
+        balls.hide(index * BALLS + i);
+        if (TIP_BALL[i] >= 0) balls.hide(index * BALLS + TIP_BALL[i]);
+      }
+    }
     slot.colorIndex = index;
     slot.seq = sk ? String(sk.frame_sequence) : "";
-    slot.offX = off.x; slot.offY = off.y;
+    slot.offX = off.x; slot.offY = off.y; slot.offZ = off.z;
   }
 
   function writeSegment(index, slot, i, r) {
     const j = i * 3, inst = index * SEG + i;
-    p.set(slot.origin[j] + off.x, slot.origin[j + 1] + off.y, slot.origin[j + 2]);
-    tip.set(slot.tip[j] + off.x, slot.tip[j + 1] + off.y, slot.tip[j + 2]);
+    p.set(slot.origin[j] + off.x, slot.origin[j + 1] + off.y, slot.origin[j + 2] + off.z);
+    tip.set(slot.tip[j] + off.x, slot.tip[j + 1] + off.y, slot.tip[j + 2] + off.z);
     dir.subVectors(tip, p);
     const len = dir.length();
     if (len > 1e-6) qs.setFromUnitVectors(Y, dir.multiplyScalar(1 / len));
@@ -178,16 +165,15 @@ export function createAvatar(container, { onNeedRender }) {
     const mid = mode === "world" ? 0 : (-(n - 1) * SPACING_M) / 2;
     const span = Math.max(2.0, n * SPACING_M + 1.4); // metres to fit across
     const tanHalf = Math.tan((camera.fov * Math.PI) / 360);
-    const d = Math.max(span / (2 * tanHalf * camera.aspect), 2.1 / (2 * tanHalf)) + 0.5;
-    controls.target.set(0, mid, 0.85);
+    const d = Math.max(span / (2 * tanHalf * camera.aspect), 2.9 / (2 * tanHalf)) + 0.5; // ≥ 2.9 m tall in view
+    controls.target.set(0, mid, 0.9);
     grid.position.set(0, Math.round(mid), 0);
-    camera.position.set(d * 0.93, mid + d * 0.22, 0.85 + d * 0.3);
+    camera.position.set(d * 0.93, mid + d * 0.22, 0.9 + d * 0.25);
     controls.update();
   }
 
-  let lastCount = -1;
-  return {
-    renderer, scene, camera,
+  const api = {
+    scene, camera,
     /** Update all subjects' instances; `subjects` is the ordered list of subject objects. */
     update(subjects) {
       const n = Math.min(subjects.length, MAX_SUBJECTS);
@@ -196,14 +182,27 @@ export function createAvatar(container, { onNeedRender }) {
         bones.setCount(n * SEG);
         balls.setCount(n * BALLS);
         fitCamera(n);
+        labelsDirty = true;
       }
       for (let k = 0; k < n; k++) setSubject(subjects[k], k);
       bones.commit();
       balls.commit();
     },
+    /** Draw the current state (true: drawn). */
     render(subjects) {
       renderer.render(scene, camera);
-      // name tags above the heads
+      onFrameDrawn?.(performance.timeOrigin + performance.now());
+      if (labelsDirty || (mode === "world" && performance.now() - labelsAt > 250)) drawLabels(subjects);
+      return true;
+    },
+    renderer, // diagnostics
+    webgl: renderer.capabilities.isWebGL2 ? "webgl2" : "webgl",
+  };
+  function drawLabels(subjects) {
+      labelsDirty = false;
+      labelsAt = performance.now();
+      camera.updateMatrixWorld();
+      // name tags above the subjects (not following the head: redrawn only when the view changes)
       const w = labels.width, hgt = labels.height;
       lctx.clearRect(0, 0, w, hgt);
       lctx.font = "600 12px system-ui, sans-serif";
@@ -211,8 +210,9 @@ export function createAvatar(container, { onNeedRender }) {
       for (let k = 0; k < subjects.length && k < MAX_SUBJECTS; k++) {
         const slot = slots.get(subjects[k].id);
         if (!slot) continue;
-        if (slot.everValid[2]) proj.set(slot.tip[6] + slot.offX, slot.tip[7] + slot.offY, slot.tip[8] + 0.12);
-        else proj.set(slot.offX, slot.offY, 2.0);
+        const top = (subjects[k].model?.height_m ?? 1.75) + 0.22;
+        if (mode === "world" && slot.everValid[0]) proj.set(slot.origin[0], slot.origin[1], top);
+        else proj.set(0, -slot.index * SPACING_M, top);
         proj.project(camera);
         if (proj.z >= 1) continue;
         const x = (proj.x * 0.5 + 0.5) * w, y = (-proj.y * 0.5 + 0.5) * hgt;
@@ -222,11 +222,13 @@ export function createAvatar(container, { onNeedRender }) {
         lctx.fillStyle = "#17324d";
         lctx.fillText(text, x, y);
       }
-    },
+  }
+  return Object.assign(api, {
     resize() {
       const w = container.clientWidth, hgt = container.clientHeight;
       if (w === 0 || hgt === 0) return;
-      renderer.setSize(w, hgt, true);
+      renderer.setSize(w, hgt, false);
+      labelsDirty = true;
       labels.width = w;
       labels.height = hgt;
       camera.aspect = w / hgt;
@@ -250,14 +252,13 @@ export function createAvatar(container, { onNeedRender }) {
       // read back from the vertex buffer: the centres of the prism's two end rings
       const inst = slot.index * SEG + i;
       const o = bones.ringCentre(inst, 0, [0, 0, 0]), t = bones.ringCentre(inst, 1, [0, 0, 0]);
-      const ox = slot.offX ?? 0, oy = slot.offY ?? 0;
+      const ox = slot.offX ?? 0, oy = slot.offY ?? 0, oz = slot.offZ ?? 0;
       return {
-        origin: [o[0] - ox, o[1] - oy, o[2]],
-        tip: [t[0] - ox, t[1] - oy, t[2]],
+        origin: [o[0] - ox, o[1] - oy, o[2] - oz],
+        tip: [t[0] - ox, t[1] - oy, t[2] - oz],
         color: slot.state[i],
         frame_sequence: slot.seq,
       };
     },
-    webgl: renderer.capabilities.isWebGL2 ? "webgl2" : "webgl",
-  };
+  });
 }

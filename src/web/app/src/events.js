@@ -1,5 +1,5 @@
 // Event log: commands sent / refused, the fusion's acknowledgements, calibrations, recordings.
-import { h, nsToMs } from "./dom.js";
+import { h, nsToMs, clock } from "./dom.js";
 import { store } from "./store.js";
 
 export function createEvents(root) {
@@ -13,11 +13,12 @@ export function createEvents(root) {
         const e = store.events[shown];
         const t = nsToMs(e.stamp_ns);
         list.prepend(h(`li.ev.ev-${e.kind}`, null,
-          h("span.ev-time", { text: Number.isFinite(t) ? new Date(t).toLocaleTimeString() : "" }),
+          h("span.ev-time", { text: clock(t) }),
           h("span.ev-kind", { text: e.kind.replace(/_/g, " ") }),
           e.subject_id ? h("span.muted", { text: `S${e.subject_id}` }) : "",
           e.action ? h("code", { text: e.action }) : "",
-          e.sequence ? h("span.muted", { text: `#${e.sequence}` }) : "",
+          // a command's sequence number may be a 64-bit stamp: shown in full on hover only
+          e.sequence ? h("span.muted", { text: String(e.sequence).length > 6 ? "#…" + String(e.sequence).slice(-4) : `#${e.sequence}`, title: `sequence ${e.sequence}` }) : "",
           h("span", { text: e.message ?? "" })));
       }
       while (list.childElementCount > 200) list.lastChild.remove();

@@ -2,7 +2,7 @@
 import { h, setText, setAttr } from "./dom.js";
 import { store, FUSION_STATE } from "./store.js";
 
-export function createHeader(root, { onFocus }) {
+export function createHeader(root, { onFocus, sensorCounts }) {
   const conn = h("span.conn", { testid: "connection-state", "data-state": "connecting" }, "Connecting…");
   const role = h("span.role", null);
   const banner = h("div.readonly-banner", { testid: "readonly-banner", hidden: true },
@@ -55,7 +55,12 @@ export function createHeader(root, { onFocus }) {
         setText(el.state, stateName);
         setAttr(el.root, "data-fusion", live ? String(fs ?? "") : "none");
         const hgt = sub.model?.height_m;
-        setText(el.info, hgt ? `${hgt.toFixed(2)} m` : "");
+        const c = sensorCounts?.(id);
+        const bad = c ? c.stale + c.missing : 0;
+        setText(el.info, c && c.alive + bad ? (bad ? `${bad} sensor${bad > 1 ? "s" : ""} ✕` : `${c.alive} ✓`) : "");
+        const title = `Subject ${id}${hgt ? ` · ${hgt.toFixed(2)} m` : ""}${c ? ` · sensors: ${c.alive} alive, ${c.stale} stale, ${c.missing} missing` : ""}`;
+        if (el.root.title !== title) el.root.title = title;
+        setAttr(el.root, "data-sensors", c && (c.stale || c.missing) ? "problem" : "ok");
         el.root.classList.toggle("focused", store.focus === id);
       }
     },

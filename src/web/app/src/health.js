@@ -16,30 +16,33 @@ const BADGES = [
 
 export function createHealth(root) {
   const tbody = h("tbody");
-  const filter = h("select.small", { testid: "health-filter", onchange: () => { store.dirty.sensors = true; } },
-    h("option", { value: "all", text: "All subjects" }), h("option", { value: "focus", text: "Selected subject" }));
+  // Selected subject by default: 150 rows (10 subjects) relaid out twice a second cost frames.
+  const filter = h("select.small", { testid: "health-filter", onchange: () => { store.dirty.sensors = true; lastNumbers = -1e9; } },
+    h("option", { value: "focus", text: "Selected subject" }), h("option", { value: "all", text: "All subjects" }));
   root.replaceChildren(
     h("div.panel-tools", null, filter,
       h("span.legend-inline", null, h("i.state-dot.alive"), "alive ", h("i.state-dot.stale"), "stale ", h("i.state-dot.missing"), "missing")),
     h("div.table-wrap", null,
       h("table.data", { testid: "health-table" },
-        h("thead", null, h("tr", null, ["Subj.", "Sensor", "Segment", "State", "Rate Hz", "Latency ms (p50/max)", "Received", "Rejected", "Deadline missed", "Filter", "Battery"].map((t) => h("th", { text: t })))),
+        h("thead", null, h("tr", null, [["Subj.", "subject id"], ["Sensor", "sensor id"], ["Segment"], ["State"], ["Rate Hz", "samples per second"], ["Latency ms", "sensor publish → dashboard, median / maximum"], ["Received"], ["Rejected", "samples the fusion refused (hover a number for why)"], ["Missed", "deadline missed: gaps longer than the IMU topic's deadline"], ["Filter", "orientation filter flags"], ["Battery"]].map(([t, title]) => h("th", { text: t, title })))),
         tbody)));
   const rows = new Map(); // "sub-sensor" → row
   const staleAt = new Map();
   const states = new Map();
-  let lastNumbers = -1e9, pendingNumbers = true;
+  let lastNumbers = -1e9, pendingNumbers = true, shownFocus = null;
 
   function rowFor(sid, sensorId, segIndex) {
     const key = `${sid}-${sensorId}`;
     let r = rows.get(key);
     if (r) return r;
-    r = { sid, sensorId, segIndex, el: h("tr", { testid: `sensor-${sid}-${sensorId}`, "data-state": "missing" }), cells: [] };
+    r = { sid, sensorId, segIndex, key, el: h("tr", { testid: `sensor-${sid}-${sensorId}`, "data-state": "missing" }), cells: [] };
     for (let i = 0; i < 11; i++) r.cells.push(r.el.appendChild(h("td")));
     r.cells[0].textContent = `S${sid}`;
     r.cells[1].textContent = String(sensorId);
     r.cells[3].append(h("i.state-dot"), h("span"));
     rows.set(key, r);
+    if (!bySubject.has(sid)) bySubject.set(sid, []);
+    bySubject.get(sid).push(r);
     // insert in (subject, sensor) order
     const after = [...rows.values()].filter((o) => o !== r && (o.sid < sid || (o.sid === sid && o.sensorId < sensorId)));
     const prev = after.sort((a, b) => a.sid - b.sid || a.sensorId - b.sensorId).pop();
@@ -76,13 +79,34 @@ export function createHealth(root) {
     return "alive";
   }
 
+  const bySubject = new Map(); // subject id → its rows
+
+  function apply(r, st) {
+    const key = r.key;
+    if (states.get(key) === st) return;
+    states.set(key, st);
+    r.el.dataset.state = st;
+    r.cells[3].lastChild.textContent = st;
+    if (st === "stale") staleAt.set(key, wallMs());
+    else if (st === "alive") staleAt.delete(key);
+  }
+
   return {
+    /**
+     * On every skeleton, in the message's own task (not at the next animation frame): a sensor
+     * the skeleton says is stale shows stale now.
+     */
+    onSkeleton(sub, now) {
+      const rs = bySubject.get(sub.id);
+      if (rs) for (const r of rs) apply(r, stateOf(sub, r, now));
+    },
     /** Every animation frame: the states (cheap); the numbers only when new health data came. */
     update(now) {
       if (store.dirty.model || store.dirty.status || store.dirty.sensors || store.dirty.subjects) {
         for (const sub of store.subjects.values()) discover(sub);
       }
       const onlyFocus = filter.value === "focus";
+      if (store.focus !== shownFocus) { shownFocus = store.focus; lastNumbers = -1e9; pendingNumbers = true; }
       // the numbers at most twice a second: a 150-row table relaid out at 25 Hz costs frames
       const numbers = (store.dirty.status || store.dirty.sensors || store.dirty.model || pendingNumbers) && now - lastNumbers >= 500;
       if (store.dirty.status || store.dirty.sensors || store.dirty.model || store.dirty.subjects) pendingNumbers = true;
@@ -90,17 +114,11 @@ export function createHealth(root) {
       for (const r of rows.values()) {
         const sub = store.subjects.get(r.sid);
         const st = stateOf(sub, r, now);
-        const key = `${r.sid}-${r.sensorId}`;
-        if (states.get(key) !== st) {
-          states.set(key, st);
-          r.el.dataset.state = st;
-          r.cells[3].lastChild.textContent = st;
-          if (st === "stale") staleAt.set(key, wallMs());
-          else if (st === "alive") staleAt.delete(key);
-        }
+        apply(r, st);
         if (!numbers) continue;
         const hide = onlyFocus && r.sid !== store.focus;
         if (r.el.hidden !== hide) r.el.hidden = hide;
+        if (hide) continue;
         const seg = SEGMENTS[r.segIndex];
         setText(r.cells[2], seg ? titleCase(seg) : "—");
         const js = sub.sensors?.sensors?.find((s) => s.sensor_id === r.sensorId);
@@ -124,6 +142,12 @@ export function createHealth(root) {
         }
         setText(r.cells[10], js?.battery_pct == null ? "—" : `${Math.round(js.battery_pct)} %`);
       }
+    },
+    /** {alive, stale, missing} counts of one subject's sensors, as the table shows them. */
+    counts(sid) {
+      const c = { alive: 0, stale: 0, missing: 0 };
+      for (const r of bySubject.get(sid) ?? []) c[states.get(r.key) ?? "missing"]++;
+      return c;
     },
     state(sid, sensorId) {
       const st = states.get(`${sid}-${sensorId}`);

@@ -13,6 +13,7 @@ import { createGait } from "./gait.js";
 import { createEvents } from "./events.js";
 import { createPerf } from "./perf.js";
 import { installHooks } from "./hooks.js";
+import { makeSkeletonReader, copySkeleton, differences } from "./fastskel.js";
 
 const $ = (id) => document.getElementById(id);
 // ?off=avatar,plots,health,panels: switch parts off to see what a frame costs (diagnostics)
@@ -25,11 +26,14 @@ function onMessage(kind, msg) {
   const d = store.dirty;
   switch (kind) {
     case "skeleton": {
-      const sub = subject(msg.subject_id);
-      sub.skeleton = msg;
+      // msg is the message's bytes (a DataView): read in place, decoded fully only on demand
+      const sub = subject(skel.reader ? skel.reader.subjectId(msg) : skel.full(msg).subject_id);
+      sub.skeleton = readSkeleton(msg, sub.skeleton);
+      sub.skeletonRaw = msg;
       sub.skeletonMs = wallMs();
-      plots.push(msg);
+      plots.push(sub.skeleton);
       undrawn.add(sub);
+      health.onSkeleton(sub, sub.skeletonMs);
       d.skeleton = true;
       break;
     }
@@ -45,7 +49,12 @@ function onMessage(kind, msg) {
       d.calibration = true;
       break;
     case "model":
-      for (const m of msg.subjects ?? []) subject(m.subject_id).model = m;
+      for (const m of msg.subjects ?? []) {
+        // the panels index segments and joints by their ids: order them so
+        m.segments?.sort((a, b) => (a.index ?? 0) - (b.index ?? 0));
+        m.joints?.sort((a, b) => (a.index ?? 0) - (b.index ?? 0));
+        subject(m.subject_id).model = m;
+      }
       d.model = true;
       needRender = true;
       plots.modelChanged();
@@ -76,16 +85,53 @@ function onMessage(kind, msg) {
   }
 }
 
+// The skeleton channel: fast in-place reader (checked once against the generic decoder).
+const skel = { reader: null, full: null, checked: false };
+function onChannel(kind, defs, full) {
+  if (kind !== "skeleton") return;
+  skel.full = full;
+  skel.checked = false;
+  try {
+    skel.reader = makeSkeletonReader(defs);
+  } catch (e) {
+    console.warn(`skeleton: generic decoding (${e.message})`);
+    skel.reader = null;
+  }
+}
+function readSkeleton(view, into) {
+  if (!skel.reader) return copySkeleton(skel.full(view), into ?? emptySkeleton());
+  const sk = skel.reader.readInto(view, into ?? skel.reader.create());
+  if (!skel.checked) {
+    skel.checked = true;
+    const diff = differences(skel.full(view), sk);
+    if (diff.length) {
+      console.warn(`skeleton: the fast reader disagrees with the schema's decoder (${diff.slice(0, 3).join("; ")}): generic decoding`);
+      skel.reader = null;
+      return copySkeleton(skel.full(view), sk);
+    }
+  }
+  return sk;
+}
+function emptySkeleton() {
+  return {
+    segments: Array.from({ length: 15 }, () => ({ world_p_segment: {}, world_r_segment: {} })),
+    joints: Array.from({ length: 14 }, () => ({})),
+  };
+}
+
 // ---- build the page -------------------------------------------------------------------------
-const header = createHeader($("header"), { onFocus: focus });
+const header = createHeader($("header"), { onFocus: focus, sensorCounts: (id) => health.counts(id) });
 const link = connect({
   onMessage,
+  onChannel,
+  rawChannel: (kind) => kind === "skeleton",
   onState(s) {
     Object.assign(store.conn, s);
     store.dirty.conn = true;
   },
   onStatus(s) {
     store.statusLines.push(s);
+    if (store.statusLines.length > 100) store.statusLines.shift();
     if (s.level >= 1) header.toast(s.message, s.level);
   },
 });
@@ -97,7 +143,7 @@ const publish = (kind, obj) => {
 
 let avatar = null;
 try {
-  avatar = createAvatar($("avatar"), { onNeedRender: () => (needRender = true) });
+  avatar = createAvatar($("avatar"), { onNeedRender: () => (needRender = true), onFrameDrawn: (ms) => onFrameDrawn(ms) });
 } catch (e) {
   $("avatar").append(h("div.error-line", { text: `3D view unavailable (WebGL): ${e.message}` }));
 }
@@ -120,7 +166,7 @@ function focus(id) {
   store.dirty.subjects = true;
 }
 
-installHooks({ avatar, plots, health, calibration, perf, focus });
+installHooks({ avatar, plots, health, calibration, perf, focus, fullSkeleton: (sub) => (sub?.skeletonRaw && skel.full ? skel.full(sub.skeletonRaw) : null) });
 if (OFF.has("debug")) window.__twistmocapAvatar = avatar;
 
 const ro = new ResizeObserver(() => {
@@ -134,7 +180,13 @@ const ro = new ResizeObserver(() => {
 for (const id of ["avatar", "plots", "gait"]) ro.observe($(id));
 
 // ---- the animation frame ------------------------------------------------------------------------
-let lastFocus = null, lastSlow = 0, lastPlot = -1e9, lastAvatar = -1e9;
+const inFlight = { ms: new Float64Array(256), n: 0 };
+function onFrameDrawn(endMs) {
+  perf.avatarFrame();
+  for (let i = 0; i < inFlight.n; i++) if (Number.isFinite(inFlight.ms[i])) perf.latency(endMs - inFlight.ms[i]);
+  inFlight.n = 0;
+}
+let lastFocus = null, lastSlow = 0, lastPlot = -1e9, lastAvatar = -1e9, lastFrameT = 0, lastRendered = false;
 const AVATAR_MIN_MS = Number(new URLSearchParams(location.search).get("avatar_ms") ?? 0);
 const list = [];
 
@@ -150,23 +202,27 @@ function frame(t) {
     d.subjects = d.rom = d.gait = d.calibration = d.events = true;
   }
   let rendered = false;
-  if (avatar && !OFF.has("avatar") && t - lastAvatar >= AVATAR_MIN_MS && (d.skeleton || d.model || d.subjects || needRender)) {
+  // Behind (the last frame took > 25 ms) with the 3D drawn last frame: skip it this frame
+  // (software GL reads the WebGL frame back synchronously at commit, so a frame without it is
+  // cheap): the page stays responsive, the 3D runs at half the page's rate.
+  const behind = lastRendered && t - lastFrameT > 25;
+  lastFrameT = t;
+  if (avatar && !OFF.has("avatar") && !behind && t - lastAvatar >= AVATAR_MIN_MS &&
+      (d.skeleton || d.model || d.subjects || needRender)) {
     list.length = 0;
     for (const id of store.order) list.push(store.subjects.get(id));
     avatar.update(list);
-    avatar.render(list);
-    rendered = true;
-    needRender = false;
-    lastAvatar = t;
-  }
-  if (undrawn.size) {
-    const end = wallMs();
-    for (const sub of undrawn) {
-      const ms = end - nsToMs(sub.skeleton.first_sample_publish_stamp_ns);
-      if (Number.isFinite(ms)) perf.latency(ms);
-    }
+    // the skeletons this frame draws for the first time: their latency when the frame is drawn
+    inFlight.n = 0;
+    for (const sub of undrawn) if (inFlight.n < inFlight.ms.length) inFlight.ms[inFlight.n++] = nsToMs(sub.skeleton.first_sample_publish_stamp_ns);
     undrawn.clear();
+    if (avatar.render(list)) {
+      rendered = true;
+      needRender = false;
+      lastAvatar = t;
+    }
   }
+  if (!avatar && undrawn.size) undrawn.clear();
   // the curves at most every 33 ms (≥ 25 Hz asked; more only costs the compositor)
   if (!OFF.has("plots") && t - lastPlot >= 30 && plots.redraw()) lastPlot = t;
   if (!OFF.has("health")) health.update(now);
@@ -179,7 +235,13 @@ function frame(t) {
     session.update(now);
     lastSlow = now;
   }
-  for (const k in d) d[k] = false;
+  lastRendered = rendered;
+  if (!rendered) {
+    // keep what the 3D view has not drawn yet for the next frame
+    const keep = d.skeleton || d.model || d.subjects;
+    for (const k in d) d[k] = false;
+    if (keep && avatar && !OFF.has("avatar")) needRender = true;
+  } else for (const k in d) d[k] = false;
   perf.work(performance.now() - t0, rendered);
 }
 requestAnimationFrame(frame);
