@@ -333,7 +333,7 @@ async function checkStale(page) {
   const { subject, sensor } = opt.staleSensor;
   const startMs = wallMs();
   const staleAt = await until(`sensorStaleAt(${subject}, ${sensor})`, opt.staleWait * 1000,
-                              () => hook(page, ({ s, id }) => window.twistmocap.sensorStaleAt(s, id), { s: subject, id: sensor }), 10)
+                              () => hook(page, ({ s, id }) => window.twistmocap.sensorStaleAt(s, id), { s: subject, id: sensor }), 50)
     .catch((e) => e);
   if (staleAt instanceof Error) {
     const last = sensorHistory[sensorHistory.length - 1];
