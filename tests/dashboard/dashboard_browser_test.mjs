@@ -30,6 +30,7 @@ const HELP = `usage: dashboard_browser_test.mjs URL [options]
   --frames N              frames compared by plot and avatar (default 8)
   --stale-sensor S:ID     the sensor the IMU node stops (needed by 'stale')
   --stale-wait S          how long to wait for it to go stale (default 40)
+  --stale-limit-ms MS     the bound on stale_latency_ms (default 100, the issue's)
   --sample-period-ms MS   the stopped sensor's sample period (default: 1000/rate_hz seen, else 25)
   --procedure npose|tpose calibration procedure to select (default npose)
   --hold-s S              value typed into hold-input before calibrating (default: leave the page's)
@@ -42,7 +43,7 @@ const HELP = `usage: dashboard_browser_test.mjs URL [options]
 
 function parseArgs(argv) {
   const o = { url: null, checks: ALL_CHECKS.filter((c) => c !== "stale"), subjects: [1], subject: null, frames: 8,
-              staleSensor: null, staleWait: 40, samplePeriodMs: null, procedure: "npose", holdS: null,
+              staleSensor: null, staleWait: 40, staleLimitMs: 100, samplePeriodMs: null, procedure: "npose", holdS: null,
               calibrateTimeout: 30, tokenWait: 4, perfSeconds: 10, serverPid: null, artifacts: "dashboard-artifacts", timeout: 120 };
   for (let i = 0; i < argv.length; i++) {
     const a = argv[i];
@@ -71,6 +72,7 @@ function parseArgs(argv) {
       if (!m) throw new Error("--stale-sensor SUBJECT:SENSOR");
       o.staleSensor = { subject: Number(m[1]), sensor: Number(m[2]) };
     } else if (a === "--stale-wait") o.staleWait = num(a);
+    else if (a === "--stale-limit-ms") o.staleLimitMs = num(a);
     else if (a === "--sample-period-ms") o.samplePeriodMs = num(a);
     else if (a === "--procedure") {
       o.procedure = v();
@@ -359,14 +361,14 @@ async function checkStale(page) {
   else if (distinct < 2) problems.push("the observer never saw the sensor publishing (stopped before the test watched: --at too early?)");
   if (staleAt < startMs - 1000 && distinct < 2) problems.push("the page showed the sensor stale before the check started");
   if (fromLast < 0) problems.push(`the page showed it stale ${fmt(-fromLast)} ms before its last sample`);
-  if (fromStop > 100) problems.push(`stale ${fmt(fromStop)} ms after the node stopped (> 100 ms)`);
+  if (!(fromStop <= opt.staleLimitMs)) problems.push(`stale ${fmt(fromStop)} ms after the node stopped (> ${opt.staleLimitMs} ms)`);
   if (state !== "stale") problems.push(`sensorState = ${state}`);
   if (rowState !== "stale") problems.push(`sensor-${subject}-${sensor} data-state = ${rowState}`);
   report("stale", problems.length === 0,
          `${problems.length ? problems.join("; ") + "; " : ""}sensor ${subject}:${sensor} stale ${fmt(fromStop)} ms after the node stopped ` +
          `(last sample + ${fmt(periodMs)} ms), ${fmt(fromLast)} ms after its last sample`,
          { stale_latency_ms: fromStop, stale_latency_from_last_sample_ms: fromLast, sample_period_ms: periodMs,
-           last_publish_stamp_ns: lastPubNs.toString(), stale_at_ms: staleAt });
+           last_publish_stamp_ns: lastPubNs.toString(), stale_at_ms: staleAt, limit_ms: opt.staleLimitMs });
 }
 
 async function inSubjectCard(page, testid) {

@@ -58,7 +58,11 @@ fi
 [ -f "$static/index.html" ] || { echo "page_mock_test: FAIL: no $static/index.html"; exit 1; }
 
 # The stale check needs a sensor that stops after the page is up and the earlier checks ran.
-stale_subject=1 stale_sensor=11 stop_at=14
+# Against the mock it checks the panel's logic (the row turns stale, after the sensor's last
+# sample, sensorStaleAt set) and reports the latency; the 100 ms bound is judged by the
+# live test (a mock + browser on a loaded 2-core CI host is no place for a timing bound), so
+# here the bound only catches a page that takes seconds.
+stale_subject=1 stale_sensor=11 stop_at=14 stale_limit_ms=2000
 node "$here/mock_server.mjs" --port 0 --static "$static" --subjects "$subjects" \
   --stop-sensor "$stale_subject:$stale_sensor" --stop-at "$stop_at" ${faults:+--fault "$faults"} > "$work/mock.log" 2>&1 &
 mock_pid=$!
@@ -77,6 +81,7 @@ set +e
 timeout 150 node "$here/dashboard_browser_test.mjs" "$url" \
   --checks load,plot,avatar,calibrate,token,stale,perf,screenshot \
   --subjects "$subject_list" --subject 1 --stale-sensor "$stale_subject:$stale_sensor" --stale-wait 30 \
+  --stale-limit-ms "$stale_limit_ms" \
   --procedure npose --hold-s 1 --perf-seconds 5 --server-pid "$mock_pid" --artifacts "$artifacts" --timeout 120 "${driver_args[@]}"
 rc=$?
 set -e
