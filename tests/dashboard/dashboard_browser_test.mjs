@@ -157,6 +157,7 @@ function onObserved(topic, m, receivedMs) {
       segments: m.segments,
       receivedMs,
       firstSamplePublishNs: m.first_sample_publish_stamp_ns,
+      fusionPublishNs: m.fusion_publish_stamp_ns,
     });
     if (f.size > FRAMES_KEPT) f.delete(f.keys().next().value);
   } else if (topic === "/twistmocap/calibration") {
@@ -354,6 +355,19 @@ async function checkStale(page) {
   const lastPubMs = Number(lastPubNs) / 1e6;
   const fromLast = staleAt - lastPubMs;
   const fromStop = staleAt - (lastPubMs + periodMs);
+  // Where the time went: the first frame whose segment of this sensor is flagged stale (the
+  // fusion's publish stamp and when the observer got it), before the page showed it.
+  const segIndex = model?.subjects?.find((m) => m.subject_id === subject)?.segments?.find((g) => g.sensor_id === sensor)?.index;
+  let firstStale = null;
+  if (segIndex !== undefined) {
+    for (const [seq, f] of frames.get(subject) ?? []) {
+      if (f.fusionPublishNs > lastPubNs && f.segments[segIndex]?.stale) {
+        if (firstStale === null || BigInt(seq) < BigInt(firstStale.seq)) firstStale = { seq, ...f };
+      }
+    }
+  }
+  const fusionFlagMs = firstStale ? Number(firstStale.fusionPublishNs) / 1e6 - lastPubMs : null;
+  const observerFlagMs = firstStale ? firstStale.receivedMs - lastPubMs : null;
   const state = await hook(page, ({ s, id }) => window.twistmocap.sensorState(s, id), { s: subject, id: sensor });
   const rowState = await page.getByTestId(`sensor-${subject}-${sensor}`).getAttribute("data-state", { timeout: 2000 }).catch(() => null);
   const problems = [];
@@ -366,9 +380,13 @@ async function checkStale(page) {
   if (rowState !== "stale") problems.push(`sensor-${subject}-${sensor} data-state = ${rowState}`);
   report("stale", problems.length === 0,
          `${problems.length ? problems.join("; ") + "; " : ""}sensor ${subject}:${sensor} stale ${fmt(fromStop)} ms after the node stopped ` +
-         `(last sample + ${fmt(periodMs)} ms), ${fmt(fromLast)} ms after its last sample`,
+         `(last sample + ${fmt(periodMs)} ms), ${fmt(fromLast)} ms after its last sample` +
+         (firstStale ? `; after the last sample: the skeleton flagged it stale at +${fmt(fusionFlagMs)} ms (fusion publish stamp, frame ${firstStale.seq}), ` +
+                       `the observer got that frame at +${fmt(observerFlagMs)} ms, the page showed it at +${fmt(fromLast)} ms`
+                     : "; no skeleton frame flagged its segment stale"),
          { stale_latency_ms: fromStop, stale_latency_from_last_sample_ms: fromLast, sample_period_ms: periodMs,
-           last_publish_stamp_ns: lastPubNs.toString(), stale_at_ms: staleAt, limit_ms: opt.staleLimitMs });
+           last_publish_stamp_ns: lastPubNs.toString(), stale_at_ms: staleAt, limit_ms: opt.staleLimitMs,
+           skeleton_stale_flag_after_last_sample_ms: fusionFlagMs, observer_stale_frame_after_last_sample_ms: observerFlagMs });
 }
 
 async function inSubjectCard(page, testid) {
