@@ -37,6 +37,7 @@ const HELP = `usage: dashboard_browser_test.mjs URL [options]
   --calibrate-timeout S   wait for the new Calibration (default 30)
   --token-wait S          how long a refused command must not produce a Calibration (default 4)
   --perf-seconds S        perf window (default 10)
+  --min-fps F             also fail perf if fps p50 < F (default: the figure is only reported)
   --server-pid PID        report this process's CPU and memory over the perf window (the dashboard server)
   --artifacts DIR         screenshots, console log, summary.json, the browser profile (default ./dashboard-artifacts)
   --timeout S             bound on the whole run (default 120)`;
@@ -44,7 +45,7 @@ const HELP = `usage: dashboard_browser_test.mjs URL [options]
 function parseArgs(argv) {
   const o = { url: null, checks: ALL_CHECKS.filter((c) => c !== "stale"), subjects: [1], subject: null, frames: 8,
               staleSensor: null, staleWait: 40, staleLimitMs: 100, samplePeriodMs: null, procedure: "npose", holdS: null,
-              calibrateTimeout: 30, tokenWait: 4, perfSeconds: 10, serverPid: null, artifacts: "dashboard-artifacts", timeout: 120 };
+              calibrateTimeout: 30, tokenWait: 4, perfSeconds: 10, serverPid: null, minFps: null, artifacts: "dashboard-artifacts", timeout: 120 };
   for (let i = 0; i < argv.length; i++) {
     const a = argv[i];
     const v = () => {
@@ -82,6 +83,7 @@ function parseArgs(argv) {
     else if (a === "--token-wait") o.tokenWait = num(a);
     else if (a === "--perf-seconds") o.perfSeconds = num(a);
     else if (a === "--server-pid") o.serverPid = Math.round(num(a));
+    else if (a === "--min-fps") o.minFps = num(a);
     else if (a === "--artifacts") o.artifacts = v();
     else if (a === "--timeout") o.timeout = num(a);
     else if (a.startsWith("--")) throw new Error(`unknown option ${a}`);
@@ -531,6 +533,7 @@ async function checkPerf(page) {
   const problems = [];
   if (!p || !(p.frames > 0)) problems.push(`no frames rendered in ${opt.perfSeconds} s: ${JSON.stringify(p)}`);
   if (!(lat.n > 0)) problems.push("no skeleton reached the pixels (latency n = 0)");
+  if (opt.minFps !== null && !(p?.fps_p50 >= opt.minFps)) problems.push(`fps p50 ${fmt(p?.fps_p50)} < --min-fps ${opt.minFps}`);
   if (before && after && String(before.frame_sequence) === String(after.frame_sequence))
     problems.push(`the plot stayed at frame ${after.frame_sequence}`);
   // Frames the server published for this subject in the window (observer): the page's
