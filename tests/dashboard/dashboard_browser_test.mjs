@@ -213,7 +213,8 @@ const hook = (page, expr, ...args) => page.evaluate(expr, ...args);
 
 async function checkLoad(page) {
   const t0 = Date.now();
-  await page.goto(opt.url, { waitUntil: "load", timeout: 20000 });
+  const response = await page.goto(opt.url, { waitUntil: "load", timeout: 20000 });
+  const csp = (await response?.allHeaders())?.["content-security-policy"] ?? null;
   await page.waitForFunction(() => window.twistmocap?.connected === true, null, { timeout: 15000 });
   const connectedMs = Date.now() - t0;
   const isOperator = await hook(page, () => window.twistmocap.operator);
@@ -226,13 +227,15 @@ async function checkLoad(page) {
   const tokenLeak = requests.filter((r) => r.kind !== "websocket" && token && r.url.includes(token));
   const problems = [];
   if (isOperator !== true) problems.push(`operator is ${isOperator} on the operator link`);
+  // The page's own defence against third-party requests (the request log is the test's).
+  if (!csp || !/(^|;)\s*default-src 'self'\s*(;|$)/.test(csp)) problems.push(`Content-Security-Policy without default-src 'self': ${csp}`);
   if (bad.length) problems.push(`requests to other hosts: ${bad.map((r) => r.url).join(" ")}`);
   if (tokenLeak.length) problems.push(`token in HTTP requests: ${tokenLeak.map((r) => r.url).join(" ")}`);
   if (pageErrors.length) problems.push(`page errors: ${pageErrors.join(" | ")}`);
   report("load", problems.length === 0,
          problems.length ? problems.join("; ")
-           : `connected in ${connectedMs} ms, operator, subjects [${seen.join(",")}], ${requests.length} requests all to ${host}`,
-         { connected_ms: connectedMs, subjects: seen, requests: requests.length });
+           : `connected in ${connectedMs} ms, operator, subjects [${seen.join(",")}], ${requests.length} requests all to ${host}; CSP "${csp}"`,
+         { connected_ms: connectedMs, subjects: seen, requests: requests.length, csp });
 }
 
 /// The observer's record of a frame, waiting briefly: the page and the observer get the same
