@@ -15,7 +15,8 @@ import { chromium } from "playwright-core";
 import { connectClient } from "./fox_client.mjs";
 import { JOINT_LEFT_KNEE, rotate } from "./schemas.mjs";
 
-const ALL_CHECKS = ["load", "plot", "avatar", "stale", "calibrate", "token", "perf", "screenshot"];
+// In the order they run.
+const ALL_CHECKS = ["load", "calibrate", "plot", "avatar", "stale", "token", "perf", "screenshot"];
 const CHROMIUM_ARGS = ["--headless", "--no-sandbox", "--disable-gpu", "--disable-background-networking",
   "--disable-component-update", "--disable-sync", "--no-first-run", "--enable-unsafe-swiftshader",
   "--use-angle=swiftshader"];
@@ -28,6 +29,7 @@ const HELP = `usage: dashboard_browser_test.mjs URL [options]
   --subjects LIST         subject ids the page must show (default 1)
   --subject ID            the subject the plot/avatar/stale/calibrate checks use (default: first of --subjects)
   --frames N              frames compared by plot and avatar (default 8)
+  --live-wait S           plot/avatar wait this long for a moving, valid skeleton (default 30)
   --stale-sensor S:ID     the sensor the IMU node stops (needed by 'stale')
   --stale-wait S          how long to wait for it to go stale (default 40)
   --stale-limit-ms MS     the bound on stale_latency_ms (default 100, the issue's)
@@ -43,7 +45,7 @@ const HELP = `usage: dashboard_browser_test.mjs URL [options]
   --timeout S             bound on the whole run (default 120)`;
 
 function parseArgs(argv) {
-  const o = { url: null, checks: ALL_CHECKS.filter((c) => c !== "stale"), subjects: [1], subject: null, frames: 8,
+  const o = { url: null, checks: ALL_CHECKS.filter((c) => c !== "stale"), subjects: [1], subject: null, frames: 8, liveWait: 30,
               staleSensor: null, staleWait: 40, staleLimitMs: 100, samplePeriodMs: null, procedure: "npose", holdS: null,
               calibrateTimeout: 30, tokenWait: 4, perfSeconds: 10, serverPid: null, minFps: null, artifacts: "dashboard-artifacts", timeout: 120 };
   for (let i = 0; i < argv.length; i++) {
@@ -68,6 +70,7 @@ function parseArgs(argv) {
     } else if (a === "--subjects") o.subjects = v().split(",").map(Number);
     else if (a === "--subject") o.subject = Number(v());
     else if (a === "--frames") o.frames = Math.max(2, Math.round(num(a)));
+    else if (a === "--live-wait") o.liveWait = num(a);
     else if (a === "--stale-sensor") {
       const m = /^(\d+):(\d+)$/.exec(v());
       if (!m) throw new Error("--stale-sensor SUBJECT:SENSOR");
@@ -156,6 +159,7 @@ function onObserved(topic, m, receivedMs) {
     if (!f) frames.set(m.subject_id, (f = new Map()));
     f.set(String(m.frame_sequence), {
       knee: m.joints[JOINT_LEFT_KNEE].isb_first_deg,
+      kneeValid: m.joints[JOINT_LEFT_KNEE].isb_valid,
       segments: m.segments,
       receivedMs,
       firstSamplePublishNs: m.first_sample_publish_stamp_ns,
@@ -248,35 +252,51 @@ async function checkPlot(page) {
   const s = opt.subject;
   const compared = [];
   let maxDiff = 0;
+  let invalid = 0;
   const problems = [];
-  for (let n = 0; compared.length < opt.frames && n < opt.frames * 4; n++) {
+  // Compare at least --frames frames, and keep going (up to --live-wait) until the published
+  // angle has moved: a page that plots a constant, or the wrong frame, is caught only on a
+  // changing signal (an uncalibrated fusion publishes a still one).
+  const spread = () => {
+    const v = compared.map((c) => c.published);
+    return v.length ? Math.max(...v) - Math.min(...v) : 0;
+  };
+  const end = Date.now() + opt.liveWait * 1000;
+  let misses = 0;
+  while ((compared.length < opt.frames || spread() < 1) && Date.now() < end && problems.length === 0) {
     const p = await hook(page, (id) => window.twistmocap.plotted(id), s);
     if (!p || p.values?.[KNEE_KEY] === undefined) {
-      if (n === opt.frames * 4 - 1 || (p && n > 10))
-        problems.push(`plotted(${s}) has no ${KNEE_KEY}: ${JSON.stringify(p)?.slice(0, 200)}`);
+      if (++misses > 40) problems.push(`plotted(${s}) has no ${KNEE_KEY}: ${JSON.stringify(p)?.slice(0, 200)}`);
       await sleep(250);
-      if (problems.length) break;
       continue;
     }
     const seq = String(p.frame_sequence);
     if (!compared.some((c) => c.seq === seq)) {
       const f = await observed(s, seq);
-      const diff = Math.abs(Number(p.values[KNEE_KEY]) - f.knee);
-      maxDiff = Math.max(maxDiff, Number.isNaN(diff) ? Infinity : diff);
-      compared.push({ seq, page: p.values[KNEE_KEY], published: f.knee });
-      if (!(diff <= 1e-9)) problems.push(`frame ${seq}: page ${p.values[KNEE_KEY]} published ${f.knee}`);
+      if (!f.kneeValid) {
+        invalid++;  // what a page draws for an invalid angle (a gap) is its own business
+      } else {
+        const diff = Math.abs(Number(p.values[KNEE_KEY]) - f.knee);
+        maxDiff = Math.max(maxDiff, Number.isNaN(diff) ? Infinity : diff);
+        compared.push({ seq, page: p.values[KNEE_KEY], published: f.knee });
+        if (!(diff <= 1e-9)) problems.push(`frame ${seq}: page ${p.values[KNEE_KEY]} published ${f.knee}`);
+      }
     }
     await sleep(130);
   }
-  if (compared.length < opt.frames && problems.length === 0) problems.push(`only ${compared.length} distinct frames plotted`);
+  if (problems.length === 0 && compared.length < opt.frames)
+    problems.push(`only ${compared.length} plotted frames with a valid published angle in ${opt.liveWait} s (${invalid} invalid)`);
+  else if (problems.length === 0 && spread() < 1)
+    problems.push(`the published ${KNEE_KEY} stayed within ${fmt(spread(), 3)} deg over ${compared.length} frames ` +
+                  `(values ${compared[0].published}…): no moving signal to compare (is the fusion calibrated?)`);
   const seqs = compared.map((c) => c.seq);
   const values = compared.map((c) => c.published);
-  const spread = values.length ? Math.max(...values) - Math.min(...values) : 0;
   report("plot", problems.length === 0,
          problems.length ? problems.slice(0, 4).join("; ")
            : `${KNEE_KEY} of subject ${s} equals the published isb_first_deg in ${compared.length} frames ` +
-             `(seq ${seqs[0]}..${seqs[seqs.length - 1]}, values ${fmt(Math.min(...values), 2)}..${fmt(Math.max(...values), 2)} deg, max |diff| ${maxDiff})`,
-         { frames: compared.length, max_abs_diff_deg: maxDiff, value_spread_deg: spread });
+             `(seq ${seqs[0]}..${seqs[seqs.length - 1]}, values ${fmt(Math.min(...values), 2)}..${fmt(Math.max(...values), 2)} deg, max |diff| ${maxDiff})` +
+             (invalid ? `, ${invalid} frames with an invalid angle not compared` : ""),
+         { frames: compared.length, max_abs_diff_deg: maxDiff, value_spread_deg: spread(), invalid_frames: invalid });
 }
 
 function expectedColor(seg, modelSeg) {
@@ -293,8 +313,12 @@ async function checkAvatar(page) {
   let maxOrigin = 0;
   let maxTip = 0;
   const seqs = new Set();
+  const validSeqs = new Set();  // frames in which at least one valid segment was compared
   let compared = 0;
-  for (let n = 0; seqs.size < Math.min(opt.frames, 5) && n < 40 && problems.length === 0; n++) {
+  let invalid = 0;
+  const want = Math.min(opt.frames, 5);
+  const end = Date.now() + opt.liveWait * 1000;
+  while ((validSeqs.size < want) && Date.now() < end && problems.length === 0) {
     const got = await hook(page, ({ id, idx }) => idx.map((i) => window.twistmocap.avatarSegment(id, i)),
                            { id: s, idx: AVATAR_SEGMENTS });
     for (let k = 0; k < AVATAR_SEGMENTS.length; k++) {
@@ -306,6 +330,16 @@ async function checkAvatar(page) {
       }
       const f = await observed(s, a.frame_sequence);
       const seg = f.segments[i];
+      seqs.add(String(a.frame_sequence));
+      if (subjectModel) {
+        const color = expectedColor(seg, subjectModel.segments[i]);
+        if (a.color !== color) problems.push(`segment ${i} frame ${a.frame_sequence}: color ${a.color} expected ${color}`);
+      }
+      // Where an invalid segment is drawn (hidden, held) is the page's choice: only its colour is checked.
+      if (!seg.valid) {
+        invalid++;
+        continue;
+      }
       const p = [seg.world_p_segment.x, seg.world_p_segment.y, seg.world_p_segment.z];
       const dOrigin = Math.max(...p.map((x, c) => Math.abs(x - a.origin[c])));
       maxOrigin = Math.max(maxOrigin, Number.isNaN(dOrigin) ? Infinity : dOrigin);
@@ -317,20 +351,21 @@ async function checkAvatar(page) {
         const dTip = Math.max(...tip.map((x, c) => Math.abs(x - (a.tip?.[c] ?? NaN))));
         maxTip = Math.max(maxTip, Number.isNaN(dTip) ? Infinity : dTip);
         if (!(dTip <= 1e-6)) problems.push(`segment ${i} frame ${a.frame_sequence}: tip ${a.tip} expected ${tip}`);
-        const color = expectedColor(seg, subjectModel.segments[i]);
-        if (a.color !== color) problems.push(`segment ${i} frame ${a.frame_sequence}: color ${a.color} expected ${color}`);
       }
-      seqs.add(String(a.frame_sequence));
+      validSeqs.add(String(a.frame_sequence));
       compared++;
     }
     await sleep(150);
   }
-  if (seqs.size < 2 && problems.length === 0) problems.push(`the avatar showed only ${seqs.size} frame(s)`);
+  if (problems.length === 0 && validSeqs.size < want)
+    problems.push(`only ${validSeqs.size} frames with a valid segment in ${opt.liveWait} s (${invalid} invalid segment poses: is the fusion calibrated?)`);
   report("avatar", problems.length === 0,
          problems.length ? problems.slice(0, 4).join("; ")
-           : `${compared} segment poses in ${seqs.size} frames: origin max |diff| ${maxOrigin.toExponential(1)} m` +
-             (subjectModel ? `, tip (origin + R·tip_in_segment) max |diff| ${maxTip.toExponential(1)} m, colours as the validity flags` : ", no model: tips not checked"),
-         { segments_compared: compared, frames: seqs.size, max_origin_diff_m: maxOrigin, max_tip_diff_m: subjectModel ? maxTip : null });
+           : `${compared} valid segment poses in ${validSeqs.size} frames: origin max |diff| ${maxOrigin.toExponential(1)} m` +
+             (subjectModel ? `, tip (origin + R·tip_in_segment) max |diff| ${maxTip.toExponential(1)} m, colours as the validity flags` : ", no model: tips and colours not checked") +
+             (invalid ? `; ${invalid} invalid segment poses (colour only)` : ""),
+         { segments_compared: compared, frames: validSeqs.size, invalid_segments: invalid, max_origin_diff_m: maxOrigin,
+           max_tip_diff_m: subjectModel ? maxTip : null });
 }
 
 async function checkStale(page) {
@@ -373,6 +408,7 @@ async function checkStale(page) {
   }
   const fusionFlagMs = firstStale ? Number(firstStale.fusionPublishNs) / 1e6 - lastPubMs : null;
   const observerFlagMs = firstStale ? firstStale.receivedMs - lastPubMs : null;
+
   const state = await hook(page, ({ s, id }) => window.twistmocap.sensorState(s, id), { s: subject, id: sensor });
   const rowState = await page.getByTestId(`sensor-${subject}-${sensor}`).getAttribute("data-state", { timeout: 2000 }).catch(() => null);
   const problems = [];
@@ -443,7 +479,7 @@ async function checkCalibrate(page) {
     problems.push(`the events channel carried ${JSON.stringify(kinds)} (no command_sent + fusion_ack)`);
   const latencyS = (fresh.receivedMs - clickMs) / 1000;
   report("calibrate", problems.length === 0,
-         `${problems.length ? problems.join("; ") + "; " : ""}click → Calibration ${prevSeq} → ${fresh.seq} (pose ${fresh.pose}) ` +
+         `${problems.length ? problems.join("; ") + "; " : ""}click → Calibration ${prevSeq < 0n ? "(none)" : prevSeq} → ${fresh.seq} (pose ${fresh.pose}) ` +
          `in ${fmt(latencyS, 2)} s, page shows it` + (pageBefore ? ` (was ${pageBefore.sequence_number})` : "") +
          `, events ${[...new Set(kinds)].join(",")}`,
          { previous_sequence: prevSeq.toString(), new_sequence: fresh.seq.toString(), click_to_calibration_s: latencyS });
@@ -647,10 +683,12 @@ async function main() {
     return;
   }
   if (!opt.checks.includes("load") && results.load.ok) delete results.load;
+  // calibrate first: plot and avatar then see a calibrated, moving skeleton (an uncalibrated
+  // fusion publishes invalid segments and still angles), and stale comes after avatar.
+  await run("calibrate", checkCalibrate);
   await run("plot", checkPlot);
   await run("avatar", checkAvatar);
   await run("stale", checkStale);
-  await run("calibrate", checkCalibrate);
   await run("token", checkToken);
   await run("perf", checkPerf);
   await run("screenshot", checkScreenshot);

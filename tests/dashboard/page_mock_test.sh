@@ -62,7 +62,7 @@ fi
 # sample, sensorStaleAt set) and reports the latency; the 100 ms bound is judged by the
 # live test (a mock + browser on a loaded 2-core CI host is no place for a timing bound), so
 # here the bound only catches a page that takes seconds.
-stale_subject=1 stale_sensor=11 stop_at=14 stale_limit_ms=2000
+stale_subject=1 stale_sensor=11 stop_at=20 stale_limit_ms=2000
 node "$here/mock_server.mjs" --port 0 --static "$static" --subjects "$subjects" \
   --stop-sensor "$stale_subject:$stale_sensor" --stop-at "$stop_at" ${faults:+--fault "$faults"} > "$work/mock.log" 2>&1 &
 mock_pid=$!
