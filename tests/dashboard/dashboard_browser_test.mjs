@@ -200,8 +200,28 @@ function foreign(urlString) {
   return u.host !== host || !["http:", "ws:"].includes(u.protocol);
 }
 
+// Long tasks (> 50 ms on the page's main thread), kept by a PerformanceObserver the test adds
+// before the page's own scripts: a passive view that says why a message waited.
+function longTaskRecorder() {
+  const kept = (window.__testLongTasks = []);
+  try {
+    new PerformanceObserver((list) => {
+      for (const e of list.getEntries()) {
+        kept.push([performance.timeOrigin + e.startTime, e.duration]);
+        if (kept.length > 5000) kept.shift();
+      }
+    }).observe({ type: "longtask", buffered: true });
+  } catch { /* no longtask support: nothing recorded */ }
+}
+/// Long tasks [wall ms start, duration ms] overlapping [fromMs, toMs].
+async function longTasks(page, fromMs, toMs) {
+  const all = await page.evaluate(() => window.__testLongTasks ?? []);
+  return all.filter(([t, d]) => t + d >= fromMs && t <= toMs);
+}
+
 async function newPage(label) {
   const page = await context.newPage();
+  await page.addInitScript(longTaskRecorder);
   page.setDefaultTimeout(15000);
   page.on("request", (r) => requests.push({ url: r.url(), kind: r.resourceType(), page: label }));
   page.on("websocket", (ws) => requests.push({ url: ws.url(), kind: "websocket", page: label }));
@@ -409,6 +429,8 @@ async function checkStale(page) {
   const fusionFlagMs = firstStale ? Number(firstStale.fusionPublishNs) / 1e6 - lastPubMs : null;
   const observerFlagMs = firstStale ? firstStale.receivedMs - lastPubMs : null;
 
+  const busy = firstStale ? await longTasks(page, firstStale.receivedMs, staleAt) : [];
+  const busyMs = busy.reduce((a, [, d]) => a + d, 0);
   const state = await hook(page, ({ s, id }) => window.twistmocap.sensorState(s, id), { s: subject, id: sensor });
   const rowState = await page.getByTestId(`sensor-${subject}-${sensor}`).getAttribute("data-state", { timeout: 2000 }).catch(() => null);
   const problems = [];
@@ -423,11 +445,13 @@ async function checkStale(page) {
          `${problems.length ? problems.join("; ") + "; " : ""}sensor ${subject}:${sensor} stale ${fmt(fromStop)} ms after the node stopped ` +
          `(last sample + ${fmt(periodMs)} ms), ${fmt(fromLast)} ms after its last sample` +
          (firstStale ? `; after the last sample: the skeleton flagged it stale at +${fmt(fusionFlagMs)} ms (fusion publish stamp, frame ${firstStale.seq}), ` +
-                       `the observer got that frame at +${fmt(observerFlagMs)} ms, the page showed it at +${fmt(fromLast)} ms`
+                       `the observer got that frame at +${fmt(observerFlagMs)} ms, the page showed it at +${fmt(fromLast)} ms` +
+                       (busy.length ? ` (in between, ${busy.length} long task(s) of ${fmt(busyMs)} ms on the page's main thread)` : "")
                      : "; no skeleton frame flagged its segment stale"),
          { stale_latency_ms: fromStop, stale_latency_from_last_sample_ms: fromLast, sample_period_ms: periodMs,
            last_publish_stamp_ns: lastPubNs.toString(), stale_at_ms: staleAt, limit_ms: opt.staleLimitMs,
-           skeleton_stale_flag_after_last_sample_ms: fusionFlagMs, observer_stale_frame_after_last_sample_ms: observerFlagMs });
+           skeleton_stale_flag_after_last_sample_ms: fusionFlagMs, observer_stale_frame_after_last_sample_ms: observerFlagMs,
+           long_tasks_before_shown: busy.length, long_task_ms_before_shown: busyMs });
 }
 
 async function inSubjectCard(page, testid) {
@@ -567,6 +591,8 @@ async function checkPerf(page) {
   const usage1 = opt.serverPid ? processUsage(opt.serverPid) : null;
   const server = usage0 && usage1 ? { cpu_pct: (100 * (usage1.cpu_s - usage0.cpu_s)) / seconds, rss_mib: usage1.rss_mib } : null;
   const lastSeqAfter = [...(frames.get(s)?.keys() ?? [])].pop();
+  const busy = await longTasks(page, t0, wallMs());
+  const busyMax = busy.reduce((a, [, d]) => Math.max(a, d), 0);
   const publishedHz = lastSeqBefore && lastSeqAfter ? (Number(lastSeqAfter) - Number(lastSeqBefore)) / seconds : null;
   const lat = p?.latency_ms ?? {};
   const problems = [];
@@ -580,11 +606,13 @@ async function checkPerf(page) {
   report("perf", problems.length === 0,
          `${problems.length ? problems.join("; ") + "; " : ""}${opt.perfSeconds} s: ${p?.frames} frames, fps p50 ${fmt(p?.fps_p50)} ` +
          `min(1 s) ${fmt(p?.fps_min_1s)}, render p50 ${fmt(p?.render_ms_p50, 2)} ms, sample → pixels p50 ${fmt(lat.p50)} ms ` +
-         `p99 ${fmt(lat.p99)} ms (n ${lat.n}); subject ${s} published at ${fmt(publishedHz)} Hz` +
+         `p99 ${fmt(lat.p99)} ms (n ${lat.n}); subject ${s} published at ${fmt(publishedHz)} Hz; ` +
+         `${busy.length} long tasks (max ${fmt(busyMax)} ms)` +
          (server ? `; server CPU ${fmt(server.cpu_pct)} % RSS ${fmt(server.rss_mib)} MiB` : ""),
          { frames: p?.frames, fps_p50: p?.fps_p50, fps_min_1s: p?.fps_min_1s, render_ms_p50: p?.render_ms_p50,
            latency_ms_p50: lat.p50, latency_ms_p99: lat.p99, latency_n: lat.n, published_hz: publishedHz,
-           server_cpu_pct: server?.cpu_pct ?? null, server_rss_mib: server?.rss_mib ?? null });
+           server_cpu_pct: server?.cpu_pct ?? null, server_rss_mib: server?.rss_mib ?? null,
+           long_tasks: busy.length, long_task_max_ms: busyMax });
 }
 
 async function checkScreenshot(page) {
