@@ -16,7 +16,7 @@ import { connectClient } from "./fox_client.mjs";
 import { JOINT_LEFT_KNEE, rotate } from "./schemas.mjs";
 
 // In the order they run.
-const ALL_CHECKS = ["load", "calibrate", "plot", "avatar", "stale", "token", "perf", "screenshot"];
+const ALL_CHECKS = ["load", "plot", "avatar", "calibrate", "token", "perf", "screenshot", "stale"];
 const CHROMIUM_ARGS = ["--headless", "--no-sandbox", "--disable-gpu", "--disable-background-networking",
   "--disable-component-update", "--disable-sync", "--no-first-run", "--enable-unsafe-swiftshader",
   "--use-angle=swiftshader"];
@@ -711,15 +711,16 @@ async function main() {
     return;
   }
   if (!opt.checks.includes("load") && results.load.ok) delete results.load;
-  // calibrate first: plot and avatar then see a calibrated, moving skeleton (an uncalibrated
-  // fusion publishes invalid segments and still angles), and stale comes after avatar.
-  await run("calibrate", checkCalibrate);
+  // Live, the test waits for a calibrated subject before it starts (the fusion's auto-calibration),
+  // so plot and avatar see a moving skeleton before the page's own calibration.
   await run("plot", checkPlot);
   await run("avatar", checkAvatar);
-  await run("stale", checkStale);
+  await run("calibrate", checkCalibrate);
   await run("token", checkToken);
   await run("perf", checkPerf);
   await run("screenshot", checkScreenshot);
+  // Last: on live data the stopped sensor would spoil a calibration that follows.
+  await run("stale", checkStale);
 }
 
 main().then(() => finish(0), (e) => {

@@ -57,14 +57,15 @@ if [ -z "$static" ]; then
 fi
 [ -f "$static/index.html" ] || { echo "page_mock_test: FAIL: no $static/index.html"; exit 1; }
 
-# The stale check needs a sensor that stops after the page is up and the earlier checks ran.
+# The stale check, the driver's last, needs a sensor that stops when the driver gets to it:
+# the mock stops it on SIGUSR1, sent once the driver has reported the check before 'stale'.
 # Against the mock it checks the panel's logic (the row turns stale, after the sensor's last
 # sample, sensorStaleAt set) and reports the latency; the issue's 100 ms bound is judged by the
 # live test (a mock + browser on a loaded 2-core CI host is no place for a timing bound), so
 # here the bound only catches a page that takes seconds.
-stale_subject=1 stale_sensor=11 stop_at=20 stale_limit_ms=2000
+stale_subject=1 stale_sensor=11 stale_limit_ms=2000
 node "$here/mock_server.mjs" --port 0 --static "$static" --subjects "$subjects" \
-  --stop-sensor "$stale_subject:$stale_sensor" --stop-at "$stop_at" ${faults:+--fault "$faults"} > "$work/mock.log" 2>&1 &
+  --stop-sensor "$stale_subject:$stale_sensor" ${faults:+--fault "$faults"} > "$work/mock.log" 2>&1 &
 mock_pid=$!
 url=""
 for _ in $(seq 100); do
@@ -77,14 +78,32 @@ done
 echo "page_mock_test: mock at $url ($subjects subjects), app $static"
 
 subject_list="$(seq -s, 1 "$subjects")"
+checks="load,plot,avatar,calibrate,token,perf,screenshot,stale"
+for ((i = 0; i < ${#driver_args[@]}; i++)); do
+  [ "${driver_args[$i]}" = "--checks" ] && checks="${driver_args[$((i + 1))]:-$checks}"
+done
 set +e
-timeout 150 node "$here/dashboard_browser_test.mjs" "$url" \
-  --checks load,plot,avatar,calibrate,token,stale,perf,screenshot \
+timeout 150 node "$here/dashboard_browser_test.mjs" "$url" --checks "$checks" \
   --subjects "$subject_list" --subject 1 --stale-sensor "$stale_subject:$stale_sensor" --stale-wait 30 \
   --stale-limit-ms "$stale_limit_ms" \
-  --procedure npose --hold-s 1 --perf-seconds 5 --server-pid "$mock_pid" --artifacts "$artifacts" --timeout 120 "${driver_args[@]}"
+  --procedure npose --hold-s 1 --perf-seconds 5 --server-pid "$mock_pid" --artifacts "$artifacts" --timeout 120 \
+  "${driver_args[@]}" > "$work/driver.out" 2>&1 &
+driver=$!
+# Stop the sensor once the check that runs before 'stale' (the driver's last) has reported.
+before_stale="load"
+for c in plot avatar calibrate token perf screenshot; do [[ ",$checks," == *",$c,"* ]] && before_stale="$c"; done
+stopped=0
+while kill -0 "$driver" 2>/dev/null; do
+  if [ "$stopped" = 0 ] && [[ ",$checks," == *",stale,"* ]] && grep -qE "^(PASS|FAIL) $before_stale:" "$work/driver.out"; then
+    kill -USR1 "$mock_pid" 2>/dev/null
+    stopped=1
+  fi
+  sleep 0.05
+done
+wait "$driver"
 rc=$?
 set -e
+cat "$work/driver.out"
 echo "page_mock_test: driver exit $rc, artefacts in $artifacts"
 if [ -n "$faults" ]; then
   # With faults the driver must fail, and fail exactly the faulted checks.
