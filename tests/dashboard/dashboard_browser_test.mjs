@@ -167,7 +167,8 @@ function onObserved(topic, m, receivedMs) {
     });
     if (f.size > FRAMES_KEPT) f.delete(f.keys().next().value);
   } else if (topic === "/twistmocap/calibration") {
-    calibrations.push({ subject: m.subject_id, seq: BigInt(m.sequence_number), pose: m.pose, receivedMs });
+    calibrations.push({ subject: m.subject_id, seq: BigInt(m.sequence_number), pose: m.pose, receivedMs,
+                        statuses: m.segments.map((g) => g.status) });
   } else if (topic === "/twistmocap/dashboard/events") {
     serverEvents.push({ ...m, receivedMs });
   } else if (topic === "/twistmocap/dashboard/model") {
@@ -487,6 +488,13 @@ async function checkCalibrate(page) {
     return c && String(c.sequence_number) === String(fresh.seq) ? c : null;
   }).catch((e) => e);
   if (shown instanceof Error) problems.push(`${shown.message} (shows ${JSON.stringify(await hook(page, (id) => window.twistmocap.calibration(id), s))})`);
+  else {
+    // What the page shows of it: the pose and each segment's status, as published.
+    const pageStatuses = (shown.segments ?? []).map((x) => Number(typeof x === "object" && x !== null ? x.status : x));
+    if (Number(shown.pose) !== fresh.pose) problems.push(`calibration(${s}).pose ${shown.pose}, published ${fresh.pose}`);
+    if (JSON.stringify(pageStatuses) !== JSON.stringify(fresh.statuses))
+      problems.push(`calibration(${s}).segments ${JSON.stringify(pageStatuses)}, published ${JSON.stringify(fresh.statuses)}`);
+  }
   if (fresh.pose !== wantPose) problems.push(`Calibration.pose ${fresh.pose}, expected ${wantPose} for ${opt.procedure}`);
   const pageEvents = await until("command_sent and fusion_ack in the page's events()", 5000, async () => {
     const evs = (await hook(page, () => window.twistmocap.events())).slice(eventsBefore);
@@ -504,7 +512,8 @@ async function checkCalibrate(page) {
   const latencyS = (fresh.receivedMs - clickMs) / 1000;
   report("calibrate", problems.length === 0,
          `${problems.length ? problems.join("; ") + "; " : ""}click → Calibration ${prevSeq < 0n ? "(none)" : prevSeq} → ${fresh.seq} (pose ${fresh.pose}) ` +
-         `in ${fmt(latencyS, 2)} s, page shows it` + (pageBefore ? ` (was ${pageBefore.sequence_number})` : "") +
+         `in ${fmt(latencyS, 2)} s, page shows it with the published pose and segment statuses [${fresh.statuses.join("")}]` +
+         (pageBefore ? ` (was ${pageBefore.sequence_number})` : "") +
          `, events ${[...new Set(kinds)].join(",")}`,
          { previous_sequence: prevSeq.toString(), new_sequence: fresh.seq.toString(), click_to_calibration_s: latencyS });
 }
