@@ -617,6 +617,7 @@ async function checkPerf(page) {
          `min(1 s) ${fmt(p?.fps_min_1s)}, render p50 ${fmt(p?.render_ms_p50, 2)} ms, sample → pixels p50 ${fmt(lat.p50)} ms ` +
          `p99 ${fmt(lat.p99)} ms (n ${lat.n}); subject ${s} published at ${fmt(publishedHz)} Hz; ` +
          `${busy.length} long tasks (max ${fmt(busyMax)} ms)` +
+         (lat.p50 > 1000 ? `; the page is ${fmt(lat.p50 / 1000)} s behind the stream (frames queue up before it)` : "") +
          (server ? `; server CPU ${fmt(server.cpu_pct)} % RSS ${fmt(server.rss_mib)} MiB` : ""),
          { frames: p?.frames, fps_p50: p?.fps_p50, fps_min_1s: p?.fps_min_1s, render_ms_p50: p?.render_ms_p50,
            latency_ms_p50: lat.p50, latency_ms_p99: lat.p99, latency_n: lat.n, published_hz: publishedHz,
