@@ -15,7 +15,8 @@ import { chromium } from "playwright-core";
 import { connectClient } from "./fox_client.mjs";
 import { JOINT_LEFT_KNEE, rotate } from "./schemas.mjs";
 
-const ALL_CHECKS = ["load", "plot", "avatar", "stale", "calibrate", "token", "perf", "screenshot"];
+// In the order they run.
+const ALL_CHECKS = ["load", "plot", "avatar", "calibrate", "token", "perf", "screenshot", "stale"];
 const CHROMIUM_ARGS = ["--headless", "--no-sandbox", "--disable-gpu", "--disable-background-networking",
   "--disable-component-update", "--disable-sync", "--no-first-run", "--enable-unsafe-swiftshader",
   "--use-angle=swiftshader"];
@@ -28,22 +29,25 @@ const HELP = `usage: dashboard_browser_test.mjs URL [options]
   --subjects LIST         subject ids the page must show (default 1)
   --subject ID            the subject the plot/avatar/stale/calibrate checks use (default: first of --subjects)
   --frames N              frames compared by plot and avatar (default 8)
+  --live-wait S           plot/avatar wait this long for a moving, valid skeleton (default 30)
   --stale-sensor S:ID     the sensor the IMU node stops (needed by 'stale')
   --stale-wait S          how long to wait for it to go stale (default 40)
+  --stale-limit-ms MS     the bound on stale_latency_ms (default 100, the issue's)
   --sample-period-ms MS   the stopped sensor's sample period (default: 1000/rate_hz seen, else 25)
   --procedure npose|tpose calibration procedure to select (default npose)
   --hold-s S              value typed into hold-input before calibrating (default: leave the page's)
   --calibrate-timeout S   wait for the new Calibration (default 30)
   --token-wait S          how long a refused command must not produce a Calibration (default 4)
   --perf-seconds S        perf window (default 10)
+  --min-fps F             also fail perf if fps p50 < F (default: the figure is only reported)
   --server-pid PID        report this process's CPU and memory over the perf window (the dashboard server)
   --artifacts DIR         screenshots, console log, summary.json, the browser profile (default ./dashboard-artifacts)
   --timeout S             bound on the whole run (default 120)`;
 
 function parseArgs(argv) {
-  const o = { url: null, checks: ALL_CHECKS.filter((c) => c !== "stale"), subjects: [1], subject: null, frames: 8,
-              staleSensor: null, staleWait: 40, samplePeriodMs: null, procedure: "npose", holdS: null,
-              calibrateTimeout: 30, tokenWait: 4, perfSeconds: 10, serverPid: null, artifacts: "dashboard-artifacts", timeout: 120 };
+  const o = { url: null, checks: ALL_CHECKS.filter((c) => c !== "stale"), subjects: [1], subject: null, frames: 8, liveWait: 30,
+              staleSensor: null, staleWait: 40, staleLimitMs: 100, samplePeriodMs: null, procedure: "npose", holdS: null,
+              calibrateTimeout: 30, tokenWait: 4, perfSeconds: 10, serverPid: null, minFps: null, artifacts: "dashboard-artifacts", timeout: 120 };
   for (let i = 0; i < argv.length; i++) {
     const a = argv[i];
     const v = () => {
@@ -66,11 +70,13 @@ function parseArgs(argv) {
     } else if (a === "--subjects") o.subjects = v().split(",").map(Number);
     else if (a === "--subject") o.subject = Number(v());
     else if (a === "--frames") o.frames = Math.max(2, Math.round(num(a)));
+    else if (a === "--live-wait") o.liveWait = num(a);
     else if (a === "--stale-sensor") {
       const m = /^(\d+):(\d+)$/.exec(v());
       if (!m) throw new Error("--stale-sensor SUBJECT:SENSOR");
       o.staleSensor = { subject: Number(m[1]), sensor: Number(m[2]) };
     } else if (a === "--stale-wait") o.staleWait = num(a);
+    else if (a === "--stale-limit-ms") o.staleLimitMs = num(a);
     else if (a === "--sample-period-ms") o.samplePeriodMs = num(a);
     else if (a === "--procedure") {
       o.procedure = v();
@@ -80,6 +86,7 @@ function parseArgs(argv) {
     else if (a === "--token-wait") o.tokenWait = num(a);
     else if (a === "--perf-seconds") o.perfSeconds = num(a);
     else if (a === "--server-pid") o.serverPid = Math.round(num(a));
+    else if (a === "--min-fps") o.minFps = num(a);
     else if (a === "--artifacts") o.artifacts = v();
     else if (a === "--timeout") o.timeout = num(a);
     else if (a.startsWith("--")) throw new Error(`unknown option ${a}`);
@@ -152,13 +159,16 @@ function onObserved(topic, m, receivedMs) {
     if (!f) frames.set(m.subject_id, (f = new Map()));
     f.set(String(m.frame_sequence), {
       knee: m.joints[JOINT_LEFT_KNEE].isb_first_deg,
+      kneeValid: m.joints[JOINT_LEFT_KNEE].isb_valid,
       segments: m.segments,
       receivedMs,
       firstSamplePublishNs: m.first_sample_publish_stamp_ns,
+      fusionPublishNs: m.fusion_publish_stamp_ns,
     });
     if (f.size > FRAMES_KEPT) f.delete(f.keys().next().value);
   } else if (topic === "/twistmocap/calibration") {
-    calibrations.push({ subject: m.subject_id, seq: BigInt(m.sequence_number), pose: m.pose, receivedMs });
+    calibrations.push({ subject: m.subject_id, seq: BigInt(m.sequence_number), pose: m.pose, receivedMs,
+                        statuses: m.segments.map((g) => g.status) });
   } else if (topic === "/twistmocap/dashboard/events") {
     serverEvents.push({ ...m, receivedMs });
   } else if (topic === "/twistmocap/dashboard/model") {
@@ -191,8 +201,28 @@ function foreign(urlString) {
   return u.host !== host || !["http:", "ws:"].includes(u.protocol);
 }
 
+// Long tasks (> 50 ms on the page's main thread), kept by a PerformanceObserver the test adds
+// before the page's own scripts: a passive view that says why a message waited.
+function longTaskRecorder() {
+  const kept = (window.__testLongTasks = []);
+  try {
+    new PerformanceObserver((list) => {
+      for (const e of list.getEntries()) {
+        kept.push([performance.timeOrigin + e.startTime, e.duration]);
+        if (kept.length > 5000) kept.shift();
+      }
+    }).observe({ type: "longtask", buffered: true });
+  } catch { /* no longtask support: nothing recorded */ }
+}
+/// Long tasks [wall ms start, duration ms] overlapping [fromMs, toMs].
+async function longTasks(page, fromMs, toMs) {
+  const all = await page.evaluate(() => window.__testLongTasks ?? []);
+  return all.filter(([t, d]) => t + d >= fromMs && t <= toMs);
+}
+
 async function newPage(label) {
   const page = await context.newPage();
+  await page.addInitScript(longTaskRecorder);
   page.setDefaultTimeout(15000);
   page.on("request", (r) => requests.push({ url: r.url(), kind: r.resourceType(), page: label }));
   page.on("websocket", (ws) => requests.push({ url: ws.url(), kind: "websocket", page: label }));
@@ -208,7 +238,8 @@ const hook = (page, expr, ...args) => page.evaluate(expr, ...args);
 
 async function checkLoad(page) {
   const t0 = Date.now();
-  await page.goto(opt.url, { waitUntil: "load", timeout: 20000 });
+  const response = await page.goto(opt.url, { waitUntil: "load", timeout: 20000 });
+  const csp = (await response?.allHeaders())?.["content-security-policy"] ?? null;
   await page.waitForFunction(() => window.twistmocap?.connected === true, null, { timeout: 15000 });
   const connectedMs = Date.now() - t0;
   const isOperator = await hook(page, () => window.twistmocap.operator);
@@ -221,13 +252,15 @@ async function checkLoad(page) {
   const tokenLeak = requests.filter((r) => r.kind !== "websocket" && token && r.url.includes(token));
   const problems = [];
   if (isOperator !== true) problems.push(`operator is ${isOperator} on the operator link`);
+  // The page's own defence against third-party requests (the request log is the test's).
+  if (!csp || !/(^|;)\s*default-src 'self'\s*(;|$)/.test(csp)) problems.push(`Content-Security-Policy without default-src 'self': ${csp}`);
   if (bad.length) problems.push(`requests to other hosts: ${bad.map((r) => r.url).join(" ")}`);
   if (tokenLeak.length) problems.push(`token in HTTP requests: ${tokenLeak.map((r) => r.url).join(" ")}`);
   if (pageErrors.length) problems.push(`page errors: ${pageErrors.join(" | ")}`);
   report("load", problems.length === 0,
          problems.length ? problems.join("; ")
-           : `connected in ${connectedMs} ms, operator, subjects [${seen.join(",")}], ${requests.length} requests all to ${host}`,
-         { connected_ms: connectedMs, subjects: seen, requests: requests.length });
+           : `connected in ${connectedMs} ms, operator, subjects [${seen.join(",")}], ${requests.length} requests all to ${host}; CSP "${csp}"`,
+         { connected_ms: connectedMs, subjects: seen, requests: requests.length, csp });
 }
 
 /// The observer's record of a frame, waiting briefly: the page and the observer get the same
@@ -240,35 +273,51 @@ async function checkPlot(page) {
   const s = opt.subject;
   const compared = [];
   let maxDiff = 0;
+  let invalid = 0;
   const problems = [];
-  for (let n = 0; compared.length < opt.frames && n < opt.frames * 4; n++) {
+  // Compare at least --frames frames, and keep going (up to --live-wait) until the published
+  // angle has moved: a page that plots a constant, or the wrong frame, is caught only on a
+  // changing signal (an uncalibrated fusion publishes a still one).
+  const spread = () => {
+    const v = compared.map((c) => c.published);
+    return v.length ? Math.max(...v) - Math.min(...v) : 0;
+  };
+  const end = Date.now() + opt.liveWait * 1000;
+  let misses = 0;
+  while ((compared.length < opt.frames || spread() < 1) && Date.now() < end && problems.length === 0) {
     const p = await hook(page, (id) => window.twistmocap.plotted(id), s);
     if (!p || p.values?.[KNEE_KEY] === undefined) {
-      if (n === opt.frames * 4 - 1 || (p && n > 10))
-        problems.push(`plotted(${s}) has no ${KNEE_KEY}: ${JSON.stringify(p)?.slice(0, 200)}`);
+      if (++misses > 40) problems.push(`plotted(${s}) has no ${KNEE_KEY}: ${JSON.stringify(p)?.slice(0, 200)}`);
       await sleep(250);
-      if (problems.length) break;
       continue;
     }
     const seq = String(p.frame_sequence);
     if (!compared.some((c) => c.seq === seq)) {
       const f = await observed(s, seq);
-      const diff = Math.abs(Number(p.values[KNEE_KEY]) - f.knee);
-      maxDiff = Math.max(maxDiff, Number.isNaN(diff) ? Infinity : diff);
-      compared.push({ seq, page: p.values[KNEE_KEY], published: f.knee });
-      if (!(diff <= 1e-9)) problems.push(`frame ${seq}: page ${p.values[KNEE_KEY]} published ${f.knee}`);
+      if (!f.kneeValid) {
+        invalid++;  // what a page draws for an invalid angle (a gap) is its own business
+      } else {
+        const diff = Math.abs(Number(p.values[KNEE_KEY]) - f.knee);
+        maxDiff = Math.max(maxDiff, Number.isNaN(diff) ? Infinity : diff);
+        compared.push({ seq, page: p.values[KNEE_KEY], published: f.knee });
+        if (!(diff <= 1e-9)) problems.push(`frame ${seq}: page ${p.values[KNEE_KEY]} published ${f.knee}`);
+      }
     }
     await sleep(130);
   }
-  if (compared.length < opt.frames && problems.length === 0) problems.push(`only ${compared.length} distinct frames plotted`);
+  if (problems.length === 0 && compared.length < opt.frames)
+    problems.push(`only ${compared.length} plotted frames with a valid published angle in ${opt.liveWait} s (${invalid} invalid)`);
+  else if (problems.length === 0 && spread() < 1)
+    problems.push(`the published ${KNEE_KEY} stayed within ${fmt(spread(), 3)} deg over ${compared.length} frames ` +
+                  `(values ${compared[0].published}…): no moving signal to compare (is the fusion calibrated?)`);
   const seqs = compared.map((c) => c.seq);
   const values = compared.map((c) => c.published);
-  const spread = values.length ? Math.max(...values) - Math.min(...values) : 0;
   report("plot", problems.length === 0,
          problems.length ? problems.slice(0, 4).join("; ")
            : `${KNEE_KEY} of subject ${s} equals the published isb_first_deg in ${compared.length} frames ` +
-             `(seq ${seqs[0]}..${seqs[seqs.length - 1]}, values ${fmt(Math.min(...values), 2)}..${fmt(Math.max(...values), 2)} deg, max |diff| ${maxDiff})`,
-         { frames: compared.length, max_abs_diff_deg: maxDiff, value_spread_deg: spread });
+             `(seq ${seqs[0]}..${seqs[seqs.length - 1]}, values ${fmt(Math.min(...values), 2)}..${fmt(Math.max(...values), 2)} deg, max |diff| ${maxDiff})` +
+             (invalid ? `, ${invalid} frames with an invalid angle not compared` : ""),
+         { frames: compared.length, max_abs_diff_deg: maxDiff, value_spread_deg: spread(), invalid_frames: invalid });
 }
 
 function expectedColor(seg, modelSeg) {
@@ -285,8 +334,12 @@ async function checkAvatar(page) {
   let maxOrigin = 0;
   let maxTip = 0;
   const seqs = new Set();
+  const validSeqs = new Set();  // frames in which at least one valid segment was compared
   let compared = 0;
-  for (let n = 0; seqs.size < Math.min(opt.frames, 5) && n < 40 && problems.length === 0; n++) {
+  let invalid = 0;
+  const want = Math.min(opt.frames, 5);
+  const end = Date.now() + opt.liveWait * 1000;
+  while ((validSeqs.size < want) && Date.now() < end && problems.length === 0) {
     const got = await hook(page, ({ id, idx }) => idx.map((i) => window.twistmocap.avatarSegment(id, i)),
                            { id: s, idx: AVATAR_SEGMENTS });
     for (let k = 0; k < AVATAR_SEGMENTS.length; k++) {
@@ -298,6 +351,16 @@ async function checkAvatar(page) {
       }
       const f = await observed(s, a.frame_sequence);
       const seg = f.segments[i];
+      seqs.add(String(a.frame_sequence));
+      if (subjectModel) {
+        const color = expectedColor(seg, subjectModel.segments[i]);
+        if (a.color !== color) problems.push(`segment ${i} frame ${a.frame_sequence}: color ${a.color} expected ${color}`);
+      }
+      // Where an invalid segment is drawn (hidden, held) is the page's choice: only its colour is checked.
+      if (!seg.valid) {
+        invalid++;
+        continue;
+      }
       const p = [seg.world_p_segment.x, seg.world_p_segment.y, seg.world_p_segment.z];
       const dOrigin = Math.max(...p.map((x, c) => Math.abs(x - a.origin[c])));
       maxOrigin = Math.max(maxOrigin, Number.isNaN(dOrigin) ? Infinity : dOrigin);
@@ -309,20 +372,21 @@ async function checkAvatar(page) {
         const dTip = Math.max(...tip.map((x, c) => Math.abs(x - (a.tip?.[c] ?? NaN))));
         maxTip = Math.max(maxTip, Number.isNaN(dTip) ? Infinity : dTip);
         if (!(dTip <= 1e-6)) problems.push(`segment ${i} frame ${a.frame_sequence}: tip ${a.tip} expected ${tip}`);
-        const color = expectedColor(seg, subjectModel.segments[i]);
-        if (a.color !== color) problems.push(`segment ${i} frame ${a.frame_sequence}: color ${a.color} expected ${color}`);
       }
-      seqs.add(String(a.frame_sequence));
+      validSeqs.add(String(a.frame_sequence));
       compared++;
     }
     await sleep(150);
   }
-  if (seqs.size < 2 && problems.length === 0) problems.push(`the avatar showed only ${seqs.size} frame(s)`);
+  if (problems.length === 0 && validSeqs.size < want)
+    problems.push(`only ${validSeqs.size} frames with a valid segment in ${opt.liveWait} s (${invalid} invalid segment poses: is the fusion calibrated?)`);
   report("avatar", problems.length === 0,
          problems.length ? problems.slice(0, 4).join("; ")
-           : `${compared} segment poses in ${seqs.size} frames: origin max |diff| ${maxOrigin.toExponential(1)} m` +
-             (subjectModel ? `, tip (origin + R·tip_in_segment) max |diff| ${maxTip.toExponential(1)} m, colours as the validity flags` : ", no model: tips not checked"),
-         { segments_compared: compared, frames: seqs.size, max_origin_diff_m: maxOrigin, max_tip_diff_m: subjectModel ? maxTip : null });
+           : `${compared} valid segment poses in ${validSeqs.size} frames: origin max |diff| ${maxOrigin.toExponential(1)} m` +
+             (subjectModel ? `, tip (origin + R·tip_in_segment) max |diff| ${maxTip.toExponential(1)} m, colours as the validity flags` : ", no model: tips and colours not checked") +
+             (invalid ? `; ${invalid} invalid segment poses (colour only)` : ""),
+         { segments_compared: compared, frames: validSeqs.size, invalid_segments: invalid, max_origin_diff_m: maxOrigin,
+           max_tip_diff_m: subjectModel ? maxTip : null });
 }
 
 async function checkStale(page) {
@@ -333,7 +397,7 @@ async function checkStale(page) {
   const { subject, sensor } = opt.staleSensor;
   const startMs = wallMs();
   const staleAt = await until(`sensorStaleAt(${subject}, ${sensor})`, opt.staleWait * 1000,
-                              () => hook(page, ({ s, id }) => window.twistmocap.sensorStaleAt(s, id), { s: subject, id: sensor }), 10)
+                              () => hook(page, ({ s, id }) => window.twistmocap.sensorStaleAt(s, id), { s: subject, id: sensor }), 50)
     .catch((e) => e);
   if (staleAt instanceof Error) {
     const last = sensorHistory[sensorHistory.length - 1];
@@ -352,6 +416,22 @@ async function checkStale(page) {
   const lastPubMs = Number(lastPubNs) / 1e6;
   const fromLast = staleAt - lastPubMs;
   const fromStop = staleAt - (lastPubMs + periodMs);
+  // Where the time went: the first frame whose segment of this sensor is flagged stale (the
+  // fusion's publish stamp and when the observer got it), before the page showed it.
+  const segIndex = model?.subjects?.find((m) => m.subject_id === subject)?.segments?.find((g) => g.sensor_id === sensor)?.index;
+  let firstStale = null;
+  if (segIndex !== undefined) {
+    for (const [seq, f] of frames.get(subject) ?? []) {
+      if (f.fusionPublishNs > lastPubNs && f.segments[segIndex]?.stale) {
+        if (firstStale === null || BigInt(seq) < BigInt(firstStale.seq)) firstStale = { seq, ...f };
+      }
+    }
+  }
+  const fusionFlagMs = firstStale ? Number(firstStale.fusionPublishNs) / 1e6 - lastPubMs : null;
+  const observerFlagMs = firstStale ? firstStale.receivedMs - lastPubMs : null;
+
+  const busy = firstStale ? await longTasks(page, firstStale.receivedMs, staleAt) : [];
+  const busyMs = busy.reduce((a, [, d]) => a + d, 0);
   const state = await hook(page, ({ s, id }) => window.twistmocap.sensorState(s, id), { s: subject, id: sensor });
   const rowState = await page.getByTestId(`sensor-${subject}-${sensor}`).getAttribute("data-state", { timeout: 2000 }).catch(() => null);
   const problems = [];
@@ -359,14 +439,20 @@ async function checkStale(page) {
   else if (distinct < 2) problems.push("the observer never saw the sensor publishing (stopped before the test watched: --at too early?)");
   if (staleAt < startMs - 1000 && distinct < 2) problems.push("the page showed the sensor stale before the check started");
   if (fromLast < 0) problems.push(`the page showed it stale ${fmt(-fromLast)} ms before its last sample`);
-  if (fromStop > 100) problems.push(`stale ${fmt(fromStop)} ms after the node stopped (> 100 ms)`);
+  if (!(fromStop <= opt.staleLimitMs)) problems.push(`stale ${fmt(fromStop)} ms after the node stopped (> ${opt.staleLimitMs} ms)`);
   if (state !== "stale") problems.push(`sensorState = ${state}`);
   if (rowState !== "stale") problems.push(`sensor-${subject}-${sensor} data-state = ${rowState}`);
   report("stale", problems.length === 0,
          `${problems.length ? problems.join("; ") + "; " : ""}sensor ${subject}:${sensor} stale ${fmt(fromStop)} ms after the node stopped ` +
-         `(last sample + ${fmt(periodMs)} ms), ${fmt(fromLast)} ms after its last sample`,
+         `(last sample + ${fmt(periodMs)} ms), ${fmt(fromLast)} ms after its last sample` +
+         (firstStale ? `; after the last sample: the skeleton flagged it stale at +${fmt(fusionFlagMs)} ms (fusion publish stamp, frame ${firstStale.seq}), ` +
+                       `the observer got that frame at +${fmt(observerFlagMs)} ms, the page showed it at +${fmt(fromLast)} ms` +
+                       (busy.length ? ` (in between, ${busy.length} long task(s) of ${fmt(busyMs)} ms on the page's main thread)` : "")
+                     : "; no skeleton frame flagged its segment stale"),
          { stale_latency_ms: fromStop, stale_latency_from_last_sample_ms: fromLast, sample_period_ms: periodMs,
-           last_publish_stamp_ns: lastPubNs.toString(), stale_at_ms: staleAt });
+           last_publish_stamp_ns: lastPubNs.toString(), stale_at_ms: staleAt, limit_ms: opt.staleLimitMs,
+           skeleton_stale_flag_after_last_sample_ms: fusionFlagMs, observer_stale_frame_after_last_sample_ms: observerFlagMs,
+           long_tasks_before_shown: busy.length, long_task_ms_before_shown: busyMs });
 }
 
 async function inSubjectCard(page, testid) {
@@ -402,6 +488,13 @@ async function checkCalibrate(page) {
     return c && String(c.sequence_number) === String(fresh.seq) ? c : null;
   }).catch((e) => e);
   if (shown instanceof Error) problems.push(`${shown.message} (shows ${JSON.stringify(await hook(page, (id) => window.twistmocap.calibration(id), s))})`);
+  else {
+    // What the page shows of it: the pose and each segment's status, as published.
+    const pageStatuses = (shown.segments ?? []).map((x) => Number(typeof x === "object" && x !== null ? x.status : x));
+    if (Number(shown.pose) !== fresh.pose) problems.push(`calibration(${s}).pose ${shown.pose}, published ${fresh.pose}`);
+    if (JSON.stringify(pageStatuses) !== JSON.stringify(fresh.statuses))
+      problems.push(`calibration(${s}).segments ${JSON.stringify(pageStatuses)}, published ${JSON.stringify(fresh.statuses)}`);
+  }
   if (fresh.pose !== wantPose) problems.push(`Calibration.pose ${fresh.pose}, expected ${wantPose} for ${opt.procedure}`);
   const pageEvents = await until("command_sent and fusion_ack in the page's events()", 5000, async () => {
     const evs = (await hook(page, () => window.twistmocap.events())).slice(eventsBefore);
@@ -418,8 +511,9 @@ async function checkCalibrate(page) {
     problems.push(`the events channel carried ${JSON.stringify(kinds)} (no command_sent + fusion_ack)`);
   const latencyS = (fresh.receivedMs - clickMs) / 1000;
   report("calibrate", problems.length === 0,
-         `${problems.length ? problems.join("; ") + "; " : ""}click → Calibration ${prevSeq} → ${fresh.seq} (pose ${fresh.pose}) ` +
-         `in ${fmt(latencyS, 2)} s, page shows it` + (pageBefore ? ` (was ${pageBefore.sequence_number})` : "") +
+         `${problems.length ? problems.join("; ") + "; " : ""}click → Calibration ${prevSeq < 0n ? "(none)" : prevSeq} → ${fresh.seq} (pose ${fresh.pose}) ` +
+         `in ${fmt(latencyS, 2)} s, page shows it with the published pose and segment statuses [${fresh.statuses.join("")}]` +
+         (pageBefore ? ` (was ${pageBefore.sequence_number})` : "") +
          `, events ${[...new Set(kinds)].join(",")}`,
          { previous_sequence: prevSeq.toString(), new_sequence: fresh.seq.toString(), click_to_calibration_s: latencyS });
 }
@@ -506,11 +600,14 @@ async function checkPerf(page) {
   const usage1 = opt.serverPid ? processUsage(opt.serverPid) : null;
   const server = usage0 && usage1 ? { cpu_pct: (100 * (usage1.cpu_s - usage0.cpu_s)) / seconds, rss_mib: usage1.rss_mib } : null;
   const lastSeqAfter = [...(frames.get(s)?.keys() ?? [])].pop();
+  const busy = await longTasks(page, t0, wallMs());
+  const busyMax = busy.reduce((a, [, d]) => Math.max(a, d), 0);
   const publishedHz = lastSeqBefore && lastSeqAfter ? (Number(lastSeqAfter) - Number(lastSeqBefore)) / seconds : null;
   const lat = p?.latency_ms ?? {};
   const problems = [];
   if (!p || !(p.frames > 0)) problems.push(`no frames rendered in ${opt.perfSeconds} s: ${JSON.stringify(p)}`);
   if (!(lat.n > 0)) problems.push("no skeleton reached the pixels (latency n = 0)");
+  if (opt.minFps !== null && !(p?.fps_p50 >= opt.minFps)) problems.push(`fps p50 ${fmt(p?.fps_p50)} < --min-fps ${opt.minFps}`);
   if (before && after && String(before.frame_sequence) === String(after.frame_sequence))
     problems.push(`the plot stayed at frame ${after.frame_sequence}`);
   // Frames the server published for this subject in the window (observer): the page's
@@ -518,11 +615,14 @@ async function checkPerf(page) {
   report("perf", problems.length === 0,
          `${problems.length ? problems.join("; ") + "; " : ""}${opt.perfSeconds} s: ${p?.frames} frames, fps p50 ${fmt(p?.fps_p50)} ` +
          `min(1 s) ${fmt(p?.fps_min_1s)}, render p50 ${fmt(p?.render_ms_p50, 2)} ms, sample → pixels p50 ${fmt(lat.p50)} ms ` +
-         `p99 ${fmt(lat.p99)} ms (n ${lat.n}); subject ${s} published at ${fmt(publishedHz)} Hz` +
+         `p99 ${fmt(lat.p99)} ms (n ${lat.n}); subject ${s} published at ${fmt(publishedHz)} Hz; ` +
+         `${busy.length} long tasks (max ${fmt(busyMax)} ms)` +
+         (lat.p50 > 1000 ? `; the page is ${fmt(lat.p50 / 1000)} s behind the stream (frames queue up before it)` : "") +
          (server ? `; server CPU ${fmt(server.cpu_pct)} % RSS ${fmt(server.rss_mib)} MiB` : ""),
          { frames: p?.frames, fps_p50: p?.fps_p50, fps_min_1s: p?.fps_min_1s, render_ms_p50: p?.render_ms_p50,
            latency_ms_p50: lat.p50, latency_ms_p99: lat.p99, latency_n: lat.n, published_hz: publishedHz,
-           server_cpu_pct: server?.cpu_pct ?? null, server_rss_mib: server?.rss_mib ?? null });
+           server_cpu_pct: server?.cpu_pct ?? null, server_rss_mib: server?.rss_mib ?? null,
+           long_tasks: busy.length, long_task_max_ms: busyMax });
 }
 
 async function checkScreenshot(page) {
@@ -621,6 +721,8 @@ async function main() {
     return;
   }
   if (!opt.checks.includes("load") && results.load.ok) delete results.load;
+  // Live, the test waits for a calibrated subject before it starts (the fusion's auto-calibration),
+  // so plot and avatar see a moving skeleton before the page's own calibration.
   await run("plot", checkPlot);
   await run("avatar", checkAvatar);
   await run("calibrate", checkCalibrate);

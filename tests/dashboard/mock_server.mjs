@@ -10,7 +10,9 @@
 // messages, which that class does not do.
 //
 //   node mock_server.mjs --port 0 --static DIR [--subjects N] [--token T]
-//        [--stop-sensor SUBJECT:SENSOR --stop-at SECONDS] [--rate HZ]
+//        [--stop-sensor SUBJECT:SENSOR [--stop-at SECONDS]] [--rate HZ] [--fault LIST]
+// The stopped sensor goes silent --stop-at seconds after the start, or, without --stop-at, when
+// the mock gets SIGUSR1 (as a test stops an IMU process when it is ready to watch).
 // prints `dashboard: http://127.0.0.1:PORT/#token=T` and `read-only: http://127.0.0.1:PORT/`.
 import { createServer } from "node:http";
 import { readFile, stat } from "node:fs/promises";
@@ -29,7 +31,7 @@ const VERSION = "0.0.0-mock";
 //   token: commands from read-only connections are carried out.
 const FAULTS = ["plot", "avatar", "token"];
 function parseArgs(argv) {
-  const o = { port: 8765, static: null, subjects: 1, token: null, rate: 40, stopSensor: null, stopAt: 5,
+  const o = { port: 8765, static: null, subjects: 1, token: null, rate: 40, stopSensor: null, stopAt: null,
               bind: "127.0.0.1", faults: new Set() };
   for (let i = 0; i < argv.length; i++) {
     const a = argv[i];
@@ -55,7 +57,7 @@ function parseArgs(argv) {
     }
     else if (a === "--help" || a === "-h") {
       console.log("usage: mock_server.mjs [--port P] [--bind ADDR] --static DIR [--subjects N] [--token T] " +
-                  "[--rate HZ] [--stop-sensor SUBJECT:SENSOR --stop-at SECONDS] [--fault " + FAULTS.join(",") + "]");
+                  "[--rate HZ] [--stop-sensor SUBJECT:SENSOR [--stop-at SECONDS | SIGUSR1]] [--fault " + FAULTS.join(",") + "]");
       process.exit(0);
     } else throw new Error(`unknown option ${a}`);
   }
@@ -180,9 +182,14 @@ const subjects = new Map(SUBJECT_IDS.map((id, k) => [id, {
   rom: null,
 }]));
 
+let stopNs = opt.stopAt === null ? null : t0Ns + BigInt(Math.round(opt.stopAt * 1e9));
+process.on("SIGUSR1", () => {
+  stopNs ??= nowNs();
+  console.log(`mock: sensor ${opt.stopSensor?.subject}:${opt.stopSensor?.sensor} stops now`);
+});
 function isStopped(subject, sensorId, tNs) {
   return opt.stopSensor !== null && opt.stopSensor.subject === subject.id && opt.stopSensor.sensor === sensorId &&
-    tNs >= t0Ns + BigInt(Math.round(opt.stopAt * 1e9));
+    stopNs !== null && tNs >= stopNs;
 }
 // The fusion's default stale threshold (FrameAssemblerParams::stale_after_ns).
 const STALE_AFTER_NS = 50_000_000n;
@@ -664,7 +671,7 @@ http.listen(opt.port, opt.bind, () => {
   console.log(`dashboard: http://${opt.bind}:${port}/#token=${opt.token}`);
   console.log(`read-only: http://${opt.bind}:${port}/`);
   console.log(`mock: ${opt.subjects} subject(s) at ${opt.rate} Hz` +
-              (opt.stopSensor ? `, sensor ${opt.stopSensor.subject}:${opt.stopSensor.sensor} stops at ${opt.stopAt} s` : "") +
+              (opt.stopSensor ? `, sensor ${opt.stopSensor.subject}:${opt.stopSensor.sensor} stops ${opt.stopAt === null ? "on SIGUSR1" : `at ${opt.stopAt} s`}` : "") +
               (opt.faults.size ? `, FAULTS ${[...opt.faults].join(",")}` : ""));
   // Frames on an absolute schedule (setInterval drifts): frame k at t0 + k / rate.
   const periodNs = BigInt(Math.round(1e9 / opt.rate));
