@@ -1,5 +1,6 @@
 // Guided calibration: pick N-/T-pose and the hold time, Calibrate → "get into pose" countdown
-// (3-2-1) → the command is sent and the subject holds still for hold_s → the fusion's
+// (3-2-1) → the command is sent and the subject holds the pose, then the other one, still for
+// hold_s each → the fusion's
 // acknowledgement (events channel) and the per-segment result of the next Calibration sample.
 import { h, setText, fmt, clock, nsToMs } from "./dom.js";
 import { store, focused, SEGMENTS, POSE, SEG_CAL_STATUS, titleCase } from "./store.js";
@@ -48,7 +49,10 @@ export function createCalibration(root, { publish }) {
     const cd = Math.max(0, Math.round(Number(countdown.value) || 0));
     const now = performance.now();
     phase = { subject: sub.id, action: procedure.value === "tpose" ? "calibrate_tpose" : "calibrate_npose", holdS, endCountdown: now + cd * 1000, sent: false };
-    phase.endHold = phase.endCountdown + holdS * 1000;
+    // The fusion's calibration is two still poses (docs/calibration.md): the chosen one first, then
+    // the other; each must be held for hold_s after the subject has settled (≈ 0.5 s).
+    phase.endFirst = phase.endCountdown + (holdS + 1) * 1000;
+    phase.endHold = phase.endFirst + (holdS + 2) * 1000;
     phase.startSeq = sub.calibration ? String(sub.calibration.sequence_number) : null;
     setText(ack, "");
     tick();
@@ -57,7 +61,9 @@ export function createCalibration(root, { publish }) {
   function tick() {
     if (!phase) return;
     const now = performance.now();
-    const pose = phase.action === "calibrate_tpose" ? "T-pose" : "N-pose";
+    const tposeFirst = phase.action === "calibrate_tpose";
+    const pose = tposeFirst ? "T-pose" : "N-pose";
+    const other = tposeFirst ? "N-pose (arms at the sides)" : "T-pose (arms out to the sides)";
     if (now < phase.endCountdown) {
       prompt.dataset.phase = "countdown";
       setText(prompt, `Get into the ${pose}… ${Math.ceil((phase.endCountdown - now) / 1000)}`);
@@ -72,9 +78,12 @@ export function createCalibration(root, { publish }) {
           return;
         }
       }
-      if (now < phase.endHold) {
+      if (now < phase.endFirst) {
         prompt.dataset.phase = "hold";
-        setText(prompt, `Hold still — ${((phase.endHold - now) / 1000).toFixed(1)} s`);
+        setText(prompt, `Hold the ${pose} still — ${((phase.endFirst - now) / 1000).toFixed(1)} s`);
+      } else if (now < phase.endHold) {
+        prompt.dataset.phase = "hold-second";
+        setText(prompt, `Now the ${other}, and hold still — ${((phase.endHold - now) / 1000).toFixed(1)} s`);
       } else {
         prompt.dataset.phase = "waiting";
         setText(prompt, "Done holding — waiting for the fusion's result…");
