@@ -7,6 +7,7 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include <fmt/format.h>
 
@@ -34,6 +35,7 @@ struct DashboardOptions {
   bool ros2 = false;
   double duration_s = 0.0;
   std::string url_file;
+  std::vector<std::string> allowed_origins;
   bool quiet = false;
 };
 
@@ -65,6 +67,7 @@ int run_dashboard(const DashboardOptions& o) {
   web::FoxgloveServerOptions so;
   so.ws.bind_address = o.bind == "localhost" ? "127.0.0.1" : o.bind;
   so.ws.port = static_cast<std::uint16_t>(o.port);
+  so.ws.allowed_origins = o.allowed_origins;
   so.name = "twistmocap dashboard " + std::string(nodes::twistmocap_version());
   so.operator_token = token;
   so.metadata = {{"version", std::string(nodes::twistmocap_version())},
@@ -147,6 +150,9 @@ void register_dashboard(CLI::App& app, int& exit_code) {
   sub->add_option("--duration", o->duration_s, "Stop after this many seconds (default: until SIGINT/SIGTERM)")
       ->check(CLI::PositiveNumber);
   sub->add_option("--url-file", o->url_file, "Write the operator link (or the read-only one) to this file");
+  sub->add_option("--allow-origin", o->allowed_origins,
+                  "Also accept WebSocket connections from pages of this origin, e.g. https://app.foxglove.dev "
+                  "(repeatable; default: the dashboard's own page and native clients only)");
   sub->add_flag("--quiet", o->quiet, "No start and end lines");
   add_subject_options(*sub, o->subject);
   add_bus_options(*sub, o->bus);

@@ -28,6 +28,14 @@ using Hdl = websocketpp::connection_hdl;
 
 }  // namespace
 
+bool origin_allowed(const std::string& origin, const std::string& host, const std::vector<std::string>& allowed) {
+  if (origin.empty()) return true;
+  if (!host.empty() && (origin == "http://" + host || origin == "https://" + host)) return true;
+  for (const std::string& a : allowed)
+    if (origin == a) return true;
+  return false;
+}
+
 struct WsServer::Impl {
   WsServerOptions options;
   WsServerCallbacks callbacks;
@@ -64,8 +72,14 @@ WsServer::WsServer(WsServerOptions options, WsServerCallbacks callbacks) : impl_
   I.server.set_max_message_size(Config::max_message_size);
 
   I.server.set_validate_handler([&I](Hdl h) {
-    if (I.options.subprotocol.empty()) return true;
     auto con = I.server.get_con_from_hdl(h);
+    const std::string origin = con->get_request_header("Origin");
+    if (!origin_allowed(origin, con->get_request_header("Host"), I.options.allowed_origins)) {
+      con->set_status(websocketpp::http::status_code::forbidden);
+      con->set_body("WebSocket from origin " + origin + " refused (twistmocap dashboard --allow-origin)\n");
+      return false;
+    }
+    if (I.options.subprotocol.empty()) return true;
     for (const std::string& p : con->get_requested_subprotocols()) {
       if (p == I.options.subprotocol) {
         con->select_subprotocol(p);

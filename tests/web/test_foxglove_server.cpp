@@ -83,6 +83,29 @@ TEST(FoxgloveServer, RefusesAClientWithoutTheSubprotocol) {
   EXPECT_FALSE(other.connect(f.uri(), "some.other.v1", 2s));
 }
 
+TEST(FoxgloveServer, RefusesAForeignWebPageButNotThePageItselfNorNativeClients) {
+  Fixture f;
+  const std::string own = "http://127.0.0.1:" + std::to_string(f.server->port());
+  WsTestClient evil;
+  EXPECT_FALSE(evil.connect(f.uri(), "foxglove.websocket.v1", 2s, "http://evil.example"));
+  EXPECT_NE(evil.error().find("403"), std::string::npos) << evil.error();
+  WsTestClient page;
+  EXPECT_TRUE(page.connect(f.uri(), "foxglove.websocket.v1", 2s, own)) << page.error();
+  WsTestClient native;  // no Origin header
+  EXPECT_TRUE(native.connect(f.uri(), "foxglove.websocket.v1", 2s)) << native.error();
+}
+
+TEST(FoxgloveServer, OriginRule) {
+  using twistmocap::web::origin_allowed;
+  EXPECT_TRUE(origin_allowed("", "127.0.0.1:8765", {}));
+  EXPECT_TRUE(origin_allowed("http://127.0.0.1:8765", "127.0.0.1:8765", {}));
+  EXPECT_FALSE(origin_allowed("http://127.0.0.1:9999", "127.0.0.1:8765", {}));
+  EXPECT_FALSE(origin_allowed("http://127.0.0.1:8765.evil.example", "127.0.0.1:8765", {}));
+  EXPECT_FALSE(origin_allowed("null", "127.0.0.1:8765", {}));
+  EXPECT_TRUE(origin_allowed("https://app.foxglove.dev", "127.0.0.1:8765", {"https://app.foxglove.dev"}));
+  EXPECT_FALSE(origin_allowed("https://app.foxglove.dev.evil", "127.0.0.1:8765", {"https://app.foxglove.dev"}));
+}
+
 TEST(FoxgloveServer, ServerInfoAdvertiseSubscribeAndMessageData) {
   Fixture f;
   WsTestClient c;

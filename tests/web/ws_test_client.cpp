@@ -68,7 +68,8 @@ WsTestClient::~WsTestClient() {
   if (I.thread.joinable()) I.thread.join();
 }
 
-bool WsTestClient::connect(const std::string& uri, const std::string& subprotocol, std::chrono::milliseconds timeout) {
+bool WsTestClient::connect(const std::string& uri, const std::string& subprotocol, std::chrono::milliseconds timeout,
+                           const std::string& origin) {
   Impl& I = *impl_;
   std::error_code ec;
   auto con = I.client.get_connection(uri, ec);
@@ -77,6 +78,7 @@ bool WsTestClient::connect(const std::string& uri, const std::string& subprotoco
     return false;
   }
   if (!subprotocol.empty()) con->add_subprotocol(subprotocol);
+  if (!origin.empty()) con->replace_header("Origin", origin);
   I.hdl = con->get_handle();
   I.client.connect(con);
   I.thread = std::thread([&I] { I.client.run(); });

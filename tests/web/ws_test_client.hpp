@@ -18,7 +18,8 @@ class WsTestClient {
   WsTestClient();
   ~WsTestClient();
   /// false (and error()) when the handshake fails (e.g. the subprotocol is refused).
-  bool connect(const std::string& uri, const std::string& subprotocol, std::chrono::milliseconds timeout);
+  bool connect(const std::string& uri, const std::string& subprotocol, std::chrono::milliseconds timeout,
+               const std::string& origin = "");
   void send_text(const std::string& text);
   void send_binary(const std::string& bytes);
   std::optional<WsMessage> receive(std::chrono::milliseconds timeout);

@@ -39,7 +39,16 @@ struct WsServerOptions {
   std::uint16_t port = 8765;               ///< 0: any free port (port() tells)
   std::string subprotocol;                 ///< required WebSocket subprotocol ("" = none)
   std::size_t max_buffered_bytes = 8u << 20;
+  /// Browsers send Origin with every WebSocket handshake and enforce no same-origin rule on it, so
+  /// any web page open in the clinic's browser could read the stream from 127.0.0.1 unless the
+  /// server checks. Accepted: no Origin (native clients: Foxglove desktop, scripts), the page's own
+  /// origin (Origin's host:port equals the request's Host), and these (e.g.
+  /// "https://app.foxglove.dev"). Anything else gets 403.
+  std::vector<std::string> allowed_origins;
 };
+
+/// The rule above, as a pure function (tests).
+bool origin_allowed(const std::string& origin, const std::string& host, const std::vector<std::string>& allowed);
 
 struct WsServerCallbacks {
   /// A WebSocket client connected; `query` is the upgrade request's query string.
