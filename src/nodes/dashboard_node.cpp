@@ -477,21 +477,25 @@ DashboardNode::DashboardNode(bus::Participant& participant, web::FoxgloveServer&
   // fusion that drops repeats never drops a new command.
   I.command_sequence = static_cast<std::uint64_t>(I.now());
   namespace cdr = bus::cdr;
+  using D = web::FoxgloveServer::Delivery;
+  // Streams a lagging browser may thin out (the next message supersedes); the rest each message.
   I.ch_skeleton = server.add_channel(cdr_channel("/twistmocap/skeleton", cdr::schema_name<bus::Skeleton>(),
-                                                 cdr::schema_text<bus::Skeleton>()));
+                                                 cdr::schema_text<bus::Skeleton>()),
+                                     D::Latest);
   I.ch_status = server.add_channel(
-      cdr_channel("/twistmocap/status", cdr::schema_name<bus::Status>(), cdr::schema_text<bus::Status>()), true);
+      cdr_channel("/twistmocap/status", cdr::schema_name<bus::Status>(), cdr::schema_text<bus::Status>()), D::Latched);
   I.ch_calibration = server.add_channel(cdr_channel("/twistmocap/calibration", cdr::schema_name<bus::Calibration>(),
                                                     cdr::schema_text<bus::Calibration>()),
-                                        true);
+                                        D::Latched);
   if (I.params.tf)
     I.ch_tf = server.add_channel(cdr_channel("/tf", cdr::schema_name<bus::ros2::TFMessage>(),
-                                             cdr::schema_text<bus::ros2::TFMessage>()));
-  I.ch_model = server.add_channel(json_channel("/twistmocap/dashboard/model", "twistmocap.dashboard.Model"), true);
-  I.ch_sensors = server.add_channel(json_channel("/twistmocap/dashboard/sensors", "twistmocap.dashboard.Sensors"));
-  I.ch_rom = server.add_channel(json_channel("/twistmocap/dashboard/rom", "twistmocap.dashboard.RangeOfMotion"), true);
-  I.ch_gait = server.add_channel(json_channel("/twistmocap/dashboard/gait", "twistmocap.dashboard.Gait"), true);
-  I.ch_session = server.add_channel(json_channel("/twistmocap/dashboard/session", "twistmocap.dashboard.Session"), true);
+                                             cdr::schema_text<bus::ros2::TFMessage>()),
+                                 D::Latest);
+  I.ch_model = server.add_channel(json_channel("/twistmocap/dashboard/model", "twistmocap.dashboard.Model"), D::Latched);
+  I.ch_sensors = server.add_channel(json_channel("/twistmocap/dashboard/sensors", "twistmocap.dashboard.Sensors"), D::Latest);
+  I.ch_rom = server.add_channel(json_channel("/twistmocap/dashboard/rom", "twistmocap.dashboard.RangeOfMotion"), D::Latched);
+  I.ch_gait = server.add_channel(json_channel("/twistmocap/dashboard/gait", "twistmocap.dashboard.Gait"), D::Latched);
+  I.ch_session = server.add_channel(json_channel("/twistmocap/dashboard/session", "twistmocap.dashboard.Session"), D::Latched);
   I.ch_events = server.add_channel(json_channel("/twistmocap/dashboard/events", "twistmocap.dashboard.Event"));
   I.session.record_dir = I.params.record_dir;
 

@@ -50,7 +50,8 @@ namespace {
 
 struct ChannelState {
   fg::Channel spec;
-  bool latched = false;
+  FoxgloveServer::Delivery delivery = FoxgloveServer::Delivery::Every;
+  bool latched() const { return delivery == FoxgloveServer::Delivery::Latched; }
   std::map<std::uint64_t, std::pair<std::uint64_t, std::string>> kept;  // key → (receive_ns, payload)
   std::size_t subscribers = 0;
 };
@@ -75,9 +76,12 @@ struct FoxgloveServer::Impl {
   std::unique_ptr<WsServer> ws;
 
   // Callers hold `mutex`.
-  void send_data(ConnectionId id, fg::SubscriptionId sub, std::uint64_t ns, std::string_view payload) {
+  void send_data(ConnectionId id, fg::SubscriptionId sub, std::uint64_t ns, std::string_view payload,
+                 bool stream = false) {
     const std::string frame = fg::message_data(sub, ns, payload);
-    if (ws->send_binary(id, frame.data(), frame.size())) {
+    const bool sent = stream ? ws->send_binary_if_below(id, frame.data(), frame.size(), options.stream_max_buffered_bytes)
+                             : ws->send_binary(id, frame.data(), frame.size());
+    if (sent) {
       ++counters.messages_sent;
       counters.bytes_sent += frame.size();
     } else {
@@ -231,13 +235,13 @@ FoxgloveServer::FoxgloveServer(FoxgloveServerOptions options) : impl_(std::make_
 
 FoxgloveServer::~FoxgloveServer() { stop(); }
 
-fg::ChannelId FoxgloveServer::add_channel(fg::Channel spec, bool latched) {
+fg::ChannelId FoxgloveServer::add_channel(fg::Channel spec, Delivery delivery) {
   Impl& I = *impl_;
   std::lock_guard<std::mutex> lock(I.mutex);
   spec.id = I.next_channel++;
   ChannelState& ch = I.channels[spec.id];
   ch.spec = std::move(spec);
-  ch.latched = latched;
+  ch.delivery = delivery;
   const std::string adv = fg::advertise({ch.spec});
   for (const auto& [id, c] : I.connections) I.ws->send_text(id, adv);
   return ch.spec.id;
@@ -249,11 +253,12 @@ void FoxgloveServer::publish(fg::ChannelId channel, std::uint64_t receive_ns, st
   std::lock_guard<std::mutex> lock(I.mutex);
   auto ch = I.channels.find(channel);
   if (ch == I.channels.end()) return;
-  if (ch->second.latched) ch->second.kept[latch_key] = {receive_ns, std::string(payload)};
+  if (ch->second.latched()) ch->second.kept[latch_key] = {receive_ns, std::string(payload)};
   if (ch->second.subscribers == 0) return;
+  const bool stream = ch->second.delivery == Delivery::Latest;
   for (const auto& [id, c] : I.connections)
     for (const auto& [sub, cid] : c.subscriptions)
-      if (cid == channel) I.send_data(id, sub, receive_ns, payload);
+      if (cid == channel) I.send_data(id, sub, receive_ns, payload, stream);
 }
 
 bool FoxgloveServer::has_subscribers(fg::ChannelId channel) const {

@@ -71,6 +71,12 @@ WsServer::WsServer(WsServerOptions options, WsServerCallbacks callbacks) : impl_
   I.server.set_reuse_addr(true);
   I.server.set_max_message_size(Config::max_message_size);
 
+  I.server.set_socket_init_handler([&I](Hdl, asio::ip::tcp::socket& socket) {
+    std::error_code ec;
+    socket.set_option(asio::ip::tcp::no_delay(true), ec);  // a frame is one small message: no Nagle wait
+    if (I.options.socket_send_buffer_bytes > 0)
+      socket.set_option(asio::socket_base::send_buffer_size(static_cast<int>(I.options.socket_send_buffer_bytes)), ec);
+  });
   I.server.set_validate_handler([&I](Hdl h) {
     auto con = I.server.get_con_from_hdl(h);
     const std::string origin = con->get_request_header("Origin");
@@ -210,6 +216,13 @@ bool WsServer::send_binary(ConnectionId id, const void* data, std::size_t size) 
   auto con = impl_->connection(id);
   if (!con) return false;
   if (con->get_buffered_amount() > impl_->options.max_buffered_bytes) return false;
+  return !con->send(data, size, websocketpp::frame::opcode::binary);
+}
+
+bool WsServer::send_binary_if_below(ConnectionId id, const void* data, std::size_t size, std::size_t max_buffered) {
+  auto con = impl_->connection(id);
+  if (!con) return false;
+  if (con->get_buffered_amount() > std::min(max_buffered, impl_->options.max_buffered_bytes)) return false;
   return !con->send(data, size, websocketpp::frame::opcode::binary);
 }
 

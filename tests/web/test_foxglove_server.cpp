@@ -35,7 +35,7 @@ struct Fixture {
     o.name = "test";
     server = std::make_unique<FoxgloveServer>(o);
     data = server->add_channel({0, "/data", "json", "D", "{}", "jsonschema"});
-    latched = server->add_channel({0, "/latched", "json", "L", "{}", "jsonschema"}, true);
+    latched = server->add_channel({0, "/latched", "json", "L", "{}", "jsonschema"}, FoxgloveServer::Delivery::Latched);
     server->on_client_message([this](const twistmocap::web::ClientMessage& m) {
       std::lock_guard<std::mutex> l(mutex);
       received.push_back(m);
@@ -234,4 +234,28 @@ TEST(FoxgloveServer, ServesEmbeddedFilesWithAContentSecurityPolicyOverHttp) {
   EXPECT_NE(js.find("let a=1;"), std::string::npos);
   EXPECT_NE(twistmocap::test::http_get(s.port(), "/../etc/passwd").find("404"), std::string::npos);
   EXPECT_NE(twistmocap::test::http_get(s.port(), "/healthz").find("ok"), std::string::npos);
+}
+
+
+TEST(FoxgloveServer, AStalledClientLosesStreamFramesNotEventsAndTheServerStaysBounded) {
+  FoxgloveServerOptions o;
+  o.ws.port = 0;
+  FoxgloveServer s(o);
+  const auto stream = s.add_channel({0, "/stream", "json", "S", "{}", "jsonschema"}, FoxgloveServer::Delivery::Latest);
+  const auto events = s.add_channel({0, "/events", "json", "E", "{}", "jsonschema"});
+  s.start();
+  twistmocap::test::StalledClient stalled(s.port(), json{{"op", "subscribe"},
+                                       {"subscriptions", {{{"id", 1}, {"channelId", stream}}, {{"id", 2}, {"channelId", events}}}}}
+                                      .dump());
+  for (int i = 0; i < 200 && !(s.has_subscribers(stream) && s.has_subscribers(events)); ++i) std::this_thread::sleep_for(10ms);
+  ASSERT_TRUE(s.has_subscribers(stream) && s.has_subscribers(events));
+  const std::string frame(10'000, 'x');
+  for (int i = 0; i < 300; ++i) s.publish(stream, static_cast<std::uint64_t>(i), frame);  // 3 MB, never read
+  const auto after_stream = s.counters();
+  EXPECT_GT(after_stream.messages_dropped, 0u);
+  // What stayed queued: the socket buffers plus at most the stream limit and one frame.
+  EXPECT_LE(after_stream.bytes_sent, (1u << 20) + o.stream_max_buffered_bytes + 2 * frame.size());
+  s.publish(events, 1, "{\"kind\":\"calibration\"}");  // an event still goes out: not superseded
+  EXPECT_EQ(s.counters().messages_sent, after_stream.messages_sent + 1);
+  EXPECT_EQ(s.counters().messages_dropped, after_stream.messages_dropped);
 }

@@ -112,6 +112,40 @@ bool WsTestClient::closed() const {
   return impl_->closed;
 }
 
+struct StalledClient::Impl {
+  asio::io_context io;
+  asio::ip::tcp::socket socket{io};
+};
+
+StalledClient::StalledClient(unsigned short port, const std::string& text) : impl_(std::make_unique<Impl>()) {
+  auto& socket = impl_->socket;
+  socket.open(asio::ip::tcp::v4());
+  socket.set_option(asio::socket_base::receive_buffer_size(4096));  // before connect: the window stays small
+  socket.connect(asio::ip::tcp::endpoint(asio::ip::make_address("127.0.0.1"), port));
+  const std::string req =
+      "GET / HTTP/1.1\r\nHost: 127.0.0.1\r\nUpgrade: websocket\r\nConnection: Upgrade\r\n"
+      "Sec-WebSocket-Key: dGhlIHNhbXBsZSBub25jZQ==\r\nSec-WebSocket-Version: 13\r\n"
+      "Sec-WebSocket-Protocol: foxglove.websocket.v1\r\n\r\n";
+  asio::write(socket, asio::buffer(req));
+  asio::streambuf head;
+  asio::read_until(socket, head, "\r\n\r\n");
+  std::string frame(1, static_cast<char>(0x81));
+  const std::size_t n = text.size();
+  if (n < 126) {
+    frame.push_back(static_cast<char>(0x80 | n));
+  } else {
+    frame.push_back(static_cast<char>(0x80 | 126));
+    frame.push_back(static_cast<char>(n >> 8));
+    frame.push_back(static_cast<char>(n & 0xFF));
+  }
+  const char mask[4] = {0x11, 0x22, 0x33, 0x44};
+  frame.append(mask, 4);
+  for (std::size_t i = 0; i < n; ++i) frame.push_back(static_cast<char>(text[i] ^ mask[i % 4]));
+  asio::write(socket, asio::buffer(frame));
+}
+
+StalledClient::~StalledClient() = default;
+
 std::string http_get(unsigned short port, const std::string& path) {
   asio::io_context io;
   asio::ip::tcp::socket s(io);

@@ -31,6 +31,18 @@ class WsTestClient {
   std::unique_ptr<Impl> impl_;
 };
 
+/// A WebSocket client that sends one text message (a subscribe) and then never reads: a browser
+/// tab that cannot keep up. Raw socket: the handshake by hand, one masked frame (RFC 6455 §5.3).
+class StalledClient {
+ public:
+  StalledClient(unsigned short port, const std::string& text);
+  ~StalledClient();
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
 /// One HTTP/1.1 GET over a plain socket: status line, headers and body as received.
 std::string http_get(unsigned short port, const std::string& path);
 

@@ -34,6 +34,9 @@ struct FoxgloveServerOptions {
   std::map<std::string, std::string> metadata; ///< serverInfo metadata (plus "operator" per connection)
   /// Plain HTTP requests (the page); default 404.
   std::function<HttpResponse(const HttpRequest&)> http;
+  /// Delivery::Latest messages wait in no more than this per connection (~0.3 s of ten subjects'
+  /// skeletons): a browser that cannot keep up sees fresh frames at a lower rate, not old ones.
+  std::size_t stream_max_buffered_bytes = 256u << 10;
 };
 
 /// A message a client published on one of its advertised channels (operator connections only).
@@ -64,8 +67,15 @@ class FoxgloveServer {
   FoxgloveServer(const FoxgloveServer&) = delete;
   FoxgloveServer& operator=(const FoxgloveServer&) = delete;
 
-  /// Adds a channel and advertises it to the open connections. `latched`: see above.
-  foxglove::ChannelId add_channel(foxglove::Channel spec, bool latched = false);
+  /// How a channel's messages are kept and dropped.
+  enum class Delivery : std::uint8_t {
+    Every,   ///< each message (events, session, analysis): dropped only past the hard limit
+    Latest,  ///< a stream (skeletons, tf, sensor views) whose next message supersedes this one:
+             ///< dropped for a connection with more than stream_max_buffered_bytes waiting
+    Latched, ///< Every, and the last message per key is sent to a new subscriber
+  };
+  /// Adds a channel and advertises it to the open connections.
+  foxglove::ChannelId add_channel(foxglove::Channel spec, Delivery delivery = Delivery::Every);
   /// Sends to every subscriber of the channel (cheap when nobody subscribed). `latch_key`
   /// replaces that key's kept message on a latched channel.
   void publish(foxglove::ChannelId channel, std::uint64_t receive_ns, std::string_view payload,

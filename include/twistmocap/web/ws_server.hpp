@@ -39,6 +39,10 @@ struct WsServerOptions {
   std::uint16_t port = 8765;               ///< 0: any free port (port() tells)
   std::string subprotocol;                 ///< required WebSocket subprotocol ("" = none)
   std::size_t max_buffered_bytes = 8u << 20;
+  /// Kernel send buffer per connection (SO_SNDBUF; 0: the kernel's autotuning, which lets a
+  /// lagging browser queue megabytes — seconds of frames — in the socket before the server
+  /// notices). Small, so that back-pressure reaches the server while the data is still fresh.
+  std::size_t socket_send_buffer_bytes = 128u << 10;
   /// Browsers send Origin with every WebSocket handshake and enforce no same-origin rule on it, so
   /// any web page open in the clinic's browser could read the stream from 127.0.0.1 unless the
   /// server checks. Accepted: no Origin (native clients: Foxglove desktop, scripts), the page's own
@@ -73,6 +77,9 @@ class WsServer {
 
   bool send_text(ConnectionId id, const std::string& text);
   bool send_binary(ConnectionId id, const void* data, std::size_t size);
+  /// As send_binary, but dropped (false) once `max_buffered` bytes are waiting: for a stream whose
+  /// next message supersedes this one.
+  bool send_binary_if_below(ConnectionId id, const void* data, std::size_t size, std::size_t max_buffered);
   /// Unsent bytes of the connection (0 if gone).
   std::size_t buffered_bytes(ConnectionId id) const;
   void close(ConnectionId id, const std::string& reason);
