@@ -71,8 +71,12 @@ WsServer::WsServer(WsServerOptions options, WsServerCallbacks callbacks) : impl_
   I.server.set_reuse_addr(true);
   I.server.set_max_message_size(Config::max_message_size);
 
-  I.server.set_socket_init_handler([&I](Hdl, asio::ip::tcp::socket& socket) {
+  // After accept (the socket-init handler runs before the socket is open).
+  I.server.set_tcp_pre_init_handler([&I](Hdl h) {
     std::error_code ec;
+    auto con = I.server.get_con_from_hdl(h, ec);
+    if (ec) return;
+    auto& socket = con->get_raw_socket();
     socket.set_option(asio::ip::tcp::no_delay(true), ec);  // a frame is one small message: no Nagle wait
     if (I.options.socket_send_buffer_bytes > 0)
       socket.set_option(asio::socket_base::send_buffer_size(static_cast<int>(I.options.socket_send_buffer_bytes)), ec);

@@ -261,7 +261,8 @@ TEST_P(DashboardNodeTest, RangeOfMotionIsThatOfThePublishedAngles) {
     return false;
   });
   ASSERT_TRUE(rom);
-  for (const auto& a : json::parse(*rom)["subjects"][0]["angles"]) {
+  const json parsed = json::parse(*rom);
+  for (const auto& a : parsed["subjects"][0]["angles"]) {
     if (a["joint"] != "left_knee" || a["component"] != 0) continue;
     EXPECT_DOUBLE_EQ(a["min_deg"].get<double>(), 5.0);
     EXPECT_DOUBLE_EQ(a["max_deg"].get<double>(), 65.0);
