@@ -93,8 +93,11 @@ import { connectClient } from "$here/fox_client.mjs";
 let last = null;
 await connectClient("ws://$hostport/?token=$token", { topics: ["/twistmocap/dashboard/gait"],
   onMessage: (topic, g) => { last = g; } });
-const end = Date.now() + 5000;
-while (!last && Date.now() < end) await new Promise((r) => setTimeout(r, 100));
+// Until both sides have 3 cycles (a slow build reaches them later), at most 40 s.
+const cycles = () => (last?.subjects?.find((x) => x.subject_id === 1)?.sides ?? []).map((x) => x.cycles);
+const end = Date.now() + 40000;
+while (!(cycles().length === 2 && cycles().every((c) => c >= 3)) && Date.now() < end)
+  await new Promise((r) => setTimeout(r, 200));
 const s = last?.subjects?.find((x) => x.subject_id === 1);
 const sides = (s?.sides ?? []).map((x) => ({ side: x.side, cycles: x.cycles, stride_s: x.stride_s_mean,
   cadence: x.cadence_steps_per_min, knee_peak: Math.max(...x.curves[0].mean_deg.filter((v) => v !== null)) }));
@@ -102,7 +105,7 @@ const ok = sides.length === 2 && sides.every((x) => x.cycles >= 3 && Math.abs(x.
 console.log((ok ? "PASS" : "FAIL") + " gait: " + JSON.stringify(sides));
 process.exit(ok ? 0 : 1);
 JS
-  timeout 30 node "$work/gait.mjs" > "$work/gait.out" 2>&1 || gait_rc=1
+  timeout 60 node "$work/gait.mjs" > "$work/gait.out" 2>&1
 }
 # The page is tested on a calibrated subject: wait for the fusion's auto-calibration (the walk's
 # first still N-pose and T-pose, about 10 s from now).
@@ -134,7 +137,8 @@ for c in load plot avatar; do [[ ",$checks," == *",$c,"* ]] && gait_after="$c"; 
 for c in load plot avatar calibrate token perf screenshot; do [[ ",$checks," == *",$c,"* ]] && stop_after="$c"; done
 while kill -0 "$driver" 2>/dev/null; do
   if [ "$subjects" = 1 ] && [ "$gait_done" = 0 ] && grep -qE "^(PASS|FAIL) ${gait_after:-load}:" "$work/driver.out"; then
-    gait_probe
+    gait_probe &  # in the background: it may wait for cycles while the driver goes on
+    gait_pid=$!
     gait_done=1
   fi
   if [ "$stopped" = 0 ] && [[ ",$checks," == *",stale,"* ]] && grep -qE "^(PASS|FAIL) ${stop_after:-load}:" "$work/driver.out"; then
@@ -149,7 +153,7 @@ rc=$?
 set -e
 cat "$work/driver.out"
 if [ "$subjects" = 1 ]; then
-  [ "$gait_done" = 1 ] || gait_probe
+  if [ "$gait_done" = 1 ]; then wait "$gait_pid" || gait_rc=1; else gait_probe || gait_rc=1; fi
   cat "$work/gait.out"
   [ "$gait_rc" = 0 ] || rc=1
 fi
