@@ -55,3 +55,11 @@ add_test(NAME dashboard_demo
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/demo_dashboard_test.sh $<TARGET_FILE:twistmocap> 8797 125)
 set_tests_properties(dashboard_demo PROPERTIES LABELS "dashboard;dds;process" SKIP_RETURN_CODE 77 TIMEOUT 180
                      RUN_SERIAL TRUE)
+
+# The page's in-place Skeleton reader (src/web/app/src/fastskel.js) against the generic CDR
+# decoder on 500 random messages.
+find_program(NODE_FOR_TESTS node)
+if(NODE_FOR_TESTS)
+  add_test(NAME dashboard_app_fastskel COMMAND ${NODE_FOR_TESTS} ${PROJECT_SOURCE_DIR}/src/web/app/test/fastskel.test.mjs)
+  set_tests_properties(dashboard_app_fastskel PROPERTIES LABELS "dashboard;unit" TIMEOUT 60)
+endif()
