@@ -154,7 +154,7 @@ WsServer::WsServer(WsServerOptions options, WsServerCallbacks callbacks) : impl_
 
   std::error_code ec;
   const asio::ip::address address = asio::ip::make_address(I.options.bind_address, ec);
-  if (ec) throw std::runtime_error("bad bind address '" + I.options.bind_address + "': " + ec.message());
+  if (ec) throw std::invalid_argument("bad bind address '" + I.options.bind_address + "': " + ec.message());
   I.server.listen(asio::ip::tcp::endpoint(address, I.options.port), ec);
   if (ec)
     throw std::runtime_error("cannot listen on " + I.options.bind_address + ":" + std::to_string(I.options.port) +

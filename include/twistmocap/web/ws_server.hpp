@@ -65,7 +65,8 @@ struct WsServerCallbacks {
 
 class WsServer {
  public:
-  /// Binds and listens (throws std::runtime_error with the reason: address in use, bad address).
+  /// Binds and listens: std::invalid_argument for a malformed address, std::runtime_error when
+  /// listening fails (address in use, not ours).
   WsServer(WsServerOptions options, WsServerCallbacks callbacks);
   ~WsServer();  ///< stop()s
   WsServer(const WsServer&) = delete;
