@@ -107,10 +107,12 @@ bool have(const char* tool) {
 
 // RTPS ports of our domain (PB 7400, DG 250: both vendors), source or destination; this
 // includes the SPDP/user multicast ports 7400/7401 + 250·d. Not all of 239.255.0.0/16: other
-// programs on the host (other domains) are not ours to judge.
+// programs on the host (other domains) are not ours to judge. And only RTPS messages (the
+// "RTPS" magic opens every one): any other program's UDP from an ephemeral port that falls in
+// the range (a browser's DNS query, seen once in CI) is not DDS traffic.
 std::string domain_filter() {
   const int base = 7400 + 250 * kDomain;
-  return "udp portrange " + std::to_string(base) + "-" + std::to_string(base + 249);
+  return "udp portrange " + std::to_string(base) + "-" + std::to_string(base + 249) + " and udp[8:4] = 0x52545053";
 }
 
 std::vector<std::string> non_loopback_interfaces_up() {
