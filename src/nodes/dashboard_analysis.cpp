@@ -4,6 +4,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include "twistmocap/bus/eigen.hpp"
+
 namespace twistmocap::nodes {
 namespace {
 using nlohmann::json;
@@ -14,12 +16,32 @@ json curve(const GaitCurve& c) {
   return a;
 }
 std::string dump(const json& j) { return j.dump(-1, ' ', false, json::error_handler_t::replace); }
+
+// The message's validity flags: valid → Measured (as the echo node's CSV reads them).
+GaitLegSample leg(const bus::Skeleton& k, SegmentId shank, JointId knee, JointId hip) {
+  const bus::JointState& kj = k.joints[index(knee)];
+  const bus::JointState& hj = k.joints[index(hip)];
+  GaitLegSample x;
+  x.world_R_shank = bus::to_eigen(k.segments[index(shank)].world_R_segment).normalized().toRotationMatrix();
+  x.shank_measured = k.segments[index(shank)].valid;
+  x.knee_flexion_deg = kj.isb_first_deg;
+  x.hip_flexion_deg = hj.isb_first_deg;
+  x.angles_measured = kj.isb_valid && hj.isb_valid && !kj.isb_gimbal_lock && !hj.isb_gimbal_lock;
+  return x;
+}
 }  // namespace
 
-void SubjectAnalysis::add(const SkeletonFrame& frame, bool trial) {
-  rom_.add(frame, trial);
+void SubjectAnalysis::add(const bus::Skeleton& k, bool trial) {
+  JointAngleSamples joints;
+  for (std::size_t j = 0; j < kJointCount; ++j) {
+    const bus::JointState& js = k.joints[j];
+    joints[j] = {{js.isb_first_deg, js.isb_second_deg, js.isb_third_deg}, js.isb_gimbal_lock, js.isb_valid};
+  }
+  rom_.add(joints, trial);
   // The gait analyser sees trial frames only; it treats the gap a calibration leaves as a break.
-  if (trial) gait_.add(frame);
+  if (trial)
+    gait_.add(k.frame_stamp_ns, leg(k, SegmentId::LeftShank, JointId::LeftKnee, JointId::LeftHip),
+              leg(k, SegmentId::RightShank, JointId::RightKnee, JointId::RightHip));
 }
 
 void SubjectAnalysis::reset_rom(std::int64_t now_ns) {

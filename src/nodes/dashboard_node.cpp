@@ -20,7 +20,6 @@
 #include "twistmocap/nodes/ros2_bridge.hpp"
 #include "twistmocap/nodes/ros2_messages.hpp"
 #include "twistmocap/nodes/session.hpp"
-#include "twistmocap/nodes/skeleton_messages.hpp"
 
 namespace twistmocap::nodes {
 namespace fg = web::foxglove;
@@ -161,7 +160,7 @@ struct DashboardNode::Impl {
       bus::cdr::encode_into(tf, buffer);
       server.publish(ch_tf, static_cast<std::uint64_t>(receive_ns), bytes_of(buffer));
     }
-    s.analysis.add(skeleton_frame(k), k.calibrated && k.fusion_state != bus::FusionState::Calibrating);
+    s.analysis.add(k, k.calibrated && k.fusion_state != bus::FusionState::Calibrating);
   }
 
   void on_status(const bus::Status& st, std::int64_t receive_ns) {
@@ -212,10 +211,7 @@ struct DashboardNode::Impl {
 
   // ---- page → bus ------------------------------------------------------------------------
   void refuse(const ClientItem& m, const std::string& why) {
-    {
-      std::lock_guard<std::mutex> lock(counters_mutex);
-      ++counters.commands_rejected;
-    }
+    count(&DashboardCounters::commands_rejected);
     server.send_status(m.connection, fg::StatusLevel::Error, why);
     event({0, "error", std::nullopt, "", std::nullopt, why});
   }
@@ -240,10 +236,7 @@ struct DashboardNode::Impl {
         refuse(m, "command not sent: the middleware refused the write");
         return;
       }
-      {
-        std::lock_guard<std::mutex> lock(counters_mutex);
-        ++counters.commands_sent;
-      }
+      count(&DashboardCounters::commands_sent);
       Subject& s = subject(c.subject_id);
       s.pending = PendingCommand{c.kind, cmd.sequence_number, cmd.stamp_ns, s.calibration_sequence};
       event({0, "command_sent", c.subject_id, c.action, cmd.sequence_number,
@@ -316,10 +309,7 @@ struct DashboardNode::Impl {
       publish_session();
       return;
     }
-    {
-      std::lock_guard<std::mutex> lock(counters_mutex);
-      ++counters.recordings;
-    }
+    count(&DashboardCounters::recordings);
     session.recording = true;
     session.file = p.path;
     session.started_ns = t;

@@ -28,8 +28,4 @@ io::SkeletonCsvRow skeleton_row(const bus::Skeleton& k, std::int64_t receive_ns)
   return r;
 }
 
-SkeletonFrame skeleton_frame(const bus::Skeleton& skeleton) {
-  return io::skeleton_frame_from_row(skeleton_row(skeleton, 0));
-}
-
 }  // namespace twistmocap::nodes

@@ -7,7 +7,7 @@
 #include <utility>
 #include <vector>
 
-#include "twistmocap/core/frame/skeleton_frame.hpp"
+#include "twistmocap/bus/messages.hpp"
 #include "twistmocap/core/metrics/gait.hpp"
 #include "twistmocap/core/metrics/range_of_motion.hpp"
 
@@ -15,8 +15,9 @@ namespace twistmocap::nodes {
 
 class SubjectAnalysis {
  public:
-  /// `trial`: the frame belongs to the trial (calibrated, no calibration pose being held).
-  void add(const SkeletonFrame& frame, bool trial);
+  /// `trial`: the frame belongs to the trial (calibrated, no calibration pose being held). Fed
+  /// the message's own fields (JointAngleSamples, GaitLegSample): no SkeletonFrame is rebuilt.
+  void add(const bus::Skeleton& skeleton, bool trial);
   void reset_rom(std::int64_t now_ns);
   void reset_gait();
   RangeOfMotion rom() const { return rom_.result(); }
