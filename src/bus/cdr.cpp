@@ -196,6 +196,7 @@ template <class Ar>
 void visit(Ar& ar, Is<Skeleton> auto& m) {
   ar(m.subject_id); ar(m.source_id); ar(m.frame_sequence); ar(m.frame_stamp_ns);
   ar(m.oldest_sensor_stamp_ns); ar(m.newest_sensor_stamp_ns); ar(m.first_sample_publish_stamp_ns);
+  ar(m.completing_sample_publish_stamp_ns);
   ar(m.fusion_publish_stamp_ns); ar(m.fusion_state); ar(m.calibrated);
   ar(m.segments); ar(m.joints);
 }
@@ -309,7 +310,8 @@ constexpr Definition kSkeleton{"twistmocap_msgs/msg/Skeleton",
                                "# twistmocap/skeleton: one fused full-body frame (idl/Skeleton.idl)\n"
                                "uint32 subject_id\nuint32 source_id\nuint64 frame_sequence\nint64 frame_stamp_ns\n"
                                "int64 oldest_sensor_stamp_ns\nint64 newest_sensor_stamp_ns\n"
-                               "int64 first_sample_publish_stamp_ns\nint64 fusion_publish_stamp_ns\n"
+                               "int64 first_sample_publish_stamp_ns\nint64 completing_sample_publish_stamp_ns\n"
+                               "int64 fusion_publish_stamp_ns\n"
                                "uint8 fusion_state\nbool calibrated\n"
                                "twistmocap_msgs/SegmentPose[15] segments\ntwistmocap_msgs/JointAngles[14] joints\n"};
 constexpr Definition kSegmentCalibration{"twistmocap_msgs/msg/SegmentCalibration",

@@ -5,7 +5,11 @@
 //   (N subjects × 15 sensors at 40 Hz)     (twistmocap fusion)          (latency, gaps)
 //
 // Latency of a frame = arrival here − publish stamp of the first IMU sample of that frame
-// (Skeleton::first_sample_publish_stamp_ns): every process is on this host's CLOCK_REALTIME.
+// (Skeleton::first_sample_publish_stamp_ns), and − that of the sample that completed it
+// (completing_sample_publish_stamp_ns): every process is on this host's CLOCK_REALTIME. Stages
+// of the completing sample's path: its DDS hop into the fusion, the fusion's queue, solve and
+// write (the fusion's own stamps, `twistmocap fusion --stage-stats`), and the skeleton's DDS hop
+// to this reader (arrival − fusion_publish_stamp_ns).
 // The floor: ping-pong of an ImuSample between this process and a `bench-pong` process on
 // the same vendor, best effort, through the same bus layer (enqueue → own thread → write),
 // reported as round trip and as one way (half).
@@ -94,16 +98,22 @@ int run_pong(const HelperOptions& o) {
 }
 
 struct FloorResult {
-  std::string vendor;
+  std::string vendor;  ///< "fastdds", or "fastdds↔cyclone" (ping ↔ pong vendor)
+  bus::Vendor ping = bus::Vendor::FastDds, pong = bus::Vendor::FastDds;
   std::size_t sent = 0, received = 0;
   nodes::LatencyStats rtt;
 };
 
-FloorResult measure_floor(bus::Vendor vendor, int domain, int samples, const Wakeup& wake) {
+/// Ping from this process on `vendor`, pong in a child on `pong_vendor`: the two hops of a
+/// run whose IMU (and reader) use `vendor` and whose fusion uses `pong_vendor`.
+FloorResult measure_floor(bus::Vendor vendor, bus::Vendor pong_vendor, int domain, int samples, const Wakeup& wake) {
   FloorResult r;
-  r.vendor = std::string(bus::name(vendor));
-  ChildProcess pong({self_executable(), "bench-pong", "--dds", r.vendor, "--domain", std::to_string(domain),
-                     "--duration", "60"},
+  r.ping = vendor;
+  r.pong = pong_vendor;
+  r.vendor = vendor == pong_vendor ? std::string(bus::name(vendor))
+                                   : fmt::format("{}↔{}", bus::name(vendor), bus::name(pong_vendor));
+  ChildProcess pong({self_executable(), "bench-pong", "--dds", std::string(bus::name(pong_vendor)), "--domain",
+                     std::to_string(domain), "--duration", "60"},
                     {ChildProcess::Output::Null, {}, {}});
   auto p = bus::make_participant(local_options(vendor, domain, "twistmocap-bench-ping"));
   std::mutex m;
@@ -227,6 +237,31 @@ ProcUsage proc_usage(int pid) {
   return u;
 }
 
+/// One stage's figures [µs], as the fusion's --stage-stats JSON or this reader measured them.
+struct StageFigures {
+  double p50_us = 0, p99_us = 0, max_us = 0;
+  std::uint64_t count = 0;
+};
+StageFigures figures(const nodes::LatencyStats& l) {
+  return {static_cast<double>(l.percentile(0.5)) / 1e3, static_cast<double>(l.percentile(0.99)) / 1e3,
+          static_cast<double>(l.max()) / 1e3, l.count()};
+}
+
+/// The fusion's stages (receive, queue, solve, write) from its --stage-stats file; empty
+/// figures when the file is missing (the run's error says why).
+std::map<std::string, StageFigures> read_fusion_stages(const std::string& path) {
+  std::map<std::string, StageFigures> out;
+  std::ifstream f(path);
+  if (!f) return out;
+  const auto j = nlohmann::json::parse(f, nullptr, false);
+  if (j.is_discarded() || !j.is_object()) return out;
+  for (const char* k : {"receive", "queue", "solve", "write"})
+    if (j.contains(k) && j[k].is_object())
+      out[k] = {j[k].value("p50_us", 0.0), j[k].value("p99_us", 0.0), j[k].value("max_us", 0.0),
+                j[k].value("count", std::uint64_t{0})};
+  return out;
+}
+
 struct E2EResult {
   std::string label;
   int subjects = 0;
@@ -234,7 +269,11 @@ struct E2EResult {
   std::uint64_t frames = 0, expected = 0, missing = 0, subjects_seen = 0;
   double rate_per_subject_hz = 0;
   double load_rate = 0;  ///< samples/s the load generator achieved (60 000 wanted at 100 subjects)
-  nodes::LatencyStats latency;
+  nodes::LatencyStats latency;             ///< from the first sample of the frame
+  nodes::LatencyStats latency_completing;  ///< from the sample that completed it
+  nodes::LatencyStats skeleton_hop;        ///< fusion write → arrival here
+  std::map<std::string, StageFigures> fusion_stages;
+  double floor_rtt_p50_us = 0;             ///< of the same vendors, measured in this run
   ProcUsage fusion;
   double fusion_cpu_percent = 0;
   std::string error;
@@ -270,6 +309,7 @@ struct BenchOptions {
   double duration_s = 10.0;
   int domain = 210;
   int floor_samples = 2000;
+  int startup_repetitions = 5;
   std::string json;
   std::string log_dir = "/tmp";
 };
@@ -294,11 +334,15 @@ E2EResult run_e2e(const RunVendors& v, int subjects, int domain, double duration
   const std::string exe = self_executable();
   const std::string d = std::to_string(domain);
   const std::string log = log_dir + "/fusion-" + d + ".log", load_log = log_dir + "/load-" + d + ".log";
-  ChildProcess fusion({exe, "fusion", "--dds", std::string(bus::name(v.fusion)), "--domain", d},
+  const std::string stages_file = log_dir + "/fusion-stages-" + d + ".json";
+  std::remove(stages_file.c_str());
+  ChildProcess fusion({exe, "fusion", "--dds", std::string(bus::name(v.fusion)), "--domain", d, "--stage-stats",
+                       stages_file},
                       {ChildProcess::Output::File, log, {}});
   auto p = bus::make_participant(local_options(v.reader, domain, "twistmocap-bench-reader"));
   // Written under the Wakeup's lock (the reader's thread), read under it or once the reader is gone.
   std::map<std::uint32_t, nodes::StreamStats> streams;
+  nodes::LatencyStats from_completing, skeleton_hop;
   std::map<std::uint32_t, std::int64_t> newest_stamp;  // per subject, measured or not
   std::atomic<std::int64_t> measure_from{std::numeric_limits<std::int64_t>::max()};
   std::atomic<std::int64_t> measure_to{std::numeric_limits<std::int64_t>::max()};
@@ -313,6 +357,8 @@ E2EResult run_e2e(const RunVendors& v, int subjects, int domain, double duration
       // stops (released by the bounded wait, with held samples) are not measured.
       if (k.frame_stamp_ns < measure_from.load() || k.frame_stamp_ns >= measure_to.load()) return;
       streams[k.subject_id].add(k.frame_sequence, now, now - k.first_sample_publish_stamp_ns);
+      from_completing.add(now - k.completing_sample_publish_stamp_ns);
+      skeleton_hop.add(now - k.fusion_publish_stamp_ns);
     });
   };
   auto reader = p->make_reader<bus::Skeleton>(ro);
@@ -347,6 +393,9 @@ E2EResult run_e2e(const RunVendors& v, int subjects, int domain, double duration
   load.stop();
   fusion.stop();
   reader.reset();
+  r.latency_completing = from_completing;
+  r.skeleton_hop = skeleton_hop;
+  r.fusion_stages = read_fusion_stages(stages_file);
   r.load_rate = load_rate_from_log(load_log);
   r.subjects_seen = streams.size();
   double rate_sum = 0;
@@ -367,16 +416,80 @@ E2EResult run_e2e(const RunVendors& v, int subjects, int domain, double duration
 
 double us(std::int64_t ns) { return static_cast<double>(ns) / 1000.0; }
 
+/// Time to the first skeleton: the fusion and load processes and this reader all start at
+/// t0 (discovery included); the first Skeleton's arrival − t0.
+struct StartupResult {
+  std::string label;
+  std::vector<double> first_skeleton_ms;  ///< one per repetition; a missing one is an error
+  std::string error;
+};
+
+StartupResult measure_startup(const RunVendors& v, int domain, int repetitions, const std::string& log_dir,
+                              Wakeup& wake) {
+  StartupResult r;
+  r.label = fmt::format("{}→{}→{}", bus::name(v.imu), bus::name(v.fusion), bus::name(v.reader));
+  const std::string exe = self_executable(), d = std::to_string(domain);
+  for (int i = 0; i < repetitions && !wake.stop_requested(); ++i) {
+    std::atomic<std::int64_t> first{0};
+    const std::int64_t t0 = now_ns();
+    ChildProcess fusion({exe, "fusion", "--dds", std::string(bus::name(v.fusion)), "--domain", d},
+                        {ChildProcess::Output::File, log_dir + "/startup-fusion-" + d + ".log", {}});
+    ChildProcess load({exe, "bench-load", "--dds", std::string(bus::name(v.imu)), "--domain", d, "--subjects", "1",
+                       "--duration", "5"},
+                      {ChildProcess::Output::File, log_dir + "/startup-load-" + d + ".log", {}});
+    auto p = bus::make_participant(local_options(v.reader, domain, "twistmocap-bench-reader"));
+    bus::ReaderOptions<bus::Skeleton> ro;
+    ro.qos = bus::QosProfile::SkeletonReliable;
+    ro.on_sample = [&](const bus::Skeleton&) {
+      std::int64_t expected = 0;
+      if (first.compare_exchange_strong(expected, now_ns())) wake.notify();
+    };
+    auto reader = p->make_reader<bus::Skeleton>(ro);
+    wake.wait_for(5s, [&] { return first.load() != 0; });
+    reader.reset();
+    load.stop();
+    fusion.stop();
+    if (first.load() == 0) {
+      r.error = "no skeleton within 5 s";
+      break;
+    }
+    r.first_skeleton_ms.push_back(static_cast<double>(first.load() - t0) / 1e6);
+  }
+  return r;
+}
+
+double median(std::vector<double> v) {
+  if (v.empty()) return 0;
+  std::sort(v.begin(), v.end());
+  return v.size() % 2 ? v[v.size() / 2] : 0.5 * (v[v.size() / 2 - 1] + v[v.size() / 2]);
+}
+
+nlohmann::ordered_json stage_json(const StageFigures& f) {
+  return {{"p50_us", f.p50_us}, {"p99_us", f.p99_us}, {"max_us", f.max_us}, {"count", f.count}};
+}
+
+/// The floor of a run: the ping-pong between its IMU/reader vendor and its fusion vendor.
+const FloorResult* floor_of(const std::vector<FloorResult>& floors, const RunVendors& v) {
+  for (const auto& f : floors)
+    if (f.ping == v.imu && f.pong == v.fusion) return &f;
+  return nullptr;
+}
+
 /// The results as JSON (docs/benchmarks.md), the numbers as the tables print them.
-std::string results_json(const std::vector<FloorResult>& floors, const std::vector<E2EResult>& results) {
-  nlohmann::ordered_json floor = nlohmann::ordered_json::array(), e2e = nlohmann::ordered_json::array();
+std::string results_json(const std::vector<FloorResult>& floors, const std::vector<E2EResult>& results,
+                         const std::vector<StartupResult>& startups) {
+  nlohmann::ordered_json floor = nlohmann::ordered_json::array(), e2e = nlohmann::ordered_json::array(),
+                         startup = nlohmann::ordered_json::array();
   for (const auto& f : floors)
     floor.push_back({{"vendor", f.vendor},
                      {"samples", f.received},
                      {"rtt_p50_us", us(f.rtt.percentile(0.5))},
                      {"rtt_p99_us", us(f.rtt.percentile(0.99))},
                      {"rtt_max_us", us(f.rtt.max())}});
-  for (const auto& r : results)
+  for (const auto& r : results) {
+    nlohmann::ordered_json stages;
+    for (const auto& [name, f] : r.fusion_stages) stages[name] = stage_json(f);
+    stages["skeleton_hop"] = stage_json(figures(r.skeleton_hop));
     e2e.push_back({{"run", r.label},
                    {"subjects", r.subjects},
                    {"frames", r.frames},
@@ -386,53 +499,104 @@ std::string results_json(const std::vector<FloorResult>& floors, const std::vect
                    {"p50_us", us(r.latency.percentile(0.5))},
                    {"p99_us", us(r.latency.percentile(0.99))},
                    {"max_us", us(r.latency.max())},
+                   {"completing_p50_us", us(r.latency_completing.percentile(0.5))},
+                   {"completing_p99_us", us(r.latency_completing.percentile(0.99))},
+                   {"completing_max_us", us(r.latency_completing.max())},
+                   {"floor_rtt_p50_us", r.floor_rtt_p50_us},
+                   {"completing_p50_over_floor", r.floor_rtt_p50_us > 0 ? us(r.latency_completing.percentile(0.5)) / r.floor_rtt_p50_us : 0.0},
+                   {"stages", stages},
                    {"fusion_cpu_percent", r.fusion_cpu_percent},
                    {"fusion_peak_rss_mb", r.fusion.peak_rss_mb},
                    {"load_samples_per_s", r.load_rate},
                    {"error", r.error}});
-  const nlohmann::ordered_json j = {{"floor", std::move(floor)}, {"end_to_end", std::move(e2e)}};
+  }
+  for (const auto& st : startups)
+    startup.push_back({{"run", st.label},
+                       {"first_skeleton_ms", st.first_skeleton_ms},
+                       {"median_ms", median(st.first_skeleton_ms)},
+                       {"max_ms", st.first_skeleton_ms.empty() ? 0.0 : *std::max_element(st.first_skeleton_ms.begin(), st.first_skeleton_ms.end())},
+                       {"error", st.error}});
+  const nlohmann::ordered_json j = {
+      {"floor", std::move(floor)}, {"end_to_end", std::move(e2e)}, {"startup", std::move(startup)}};
   return j.dump(2) + "\n";
 }
 
 int run_bench(const BenchOptions& o) {
   Wakeup wake;
   StopOnSignal signals([&wake] { wake.request_stop(); }, [&wake] { wake.notify(); });
-  int domain = o.domain;
-  fmt::print("DDS round-trip floor: ImuSample ping-pong between two processes, best effort, loopback\n");
-  fmt::print("  {:<8} {:>8} {:>10} {:>10} {:>10} {:>12}\n", "vendor", "samples", "rtt p50", "rtt p99", "rtt max",
+  // Domains rotate over a small range: each run's processes are gone before the id comes back.
+  int next_domain = 0;
+  auto domain = [&] { return o.domain + (next_domain++ % 16); };
+  fmt::print("DDS round-trip floor: ImuSample ping-pong between two processes, best effort, loopback\n"
+             "(the two hops of a run: IMU → fusion and fusion → reader)\n");
+  fmt::print("  {:<16} {:>8} {:>10} {:>10} {:>10} {:>12}\n", "ping↔pong", "samples", "rtt p50", "rtt p99", "rtt max",
              "one-way p50");
   std::vector<FloorResult> floors;
-  for (auto v : {bus::Vendor::FastDds, bus::Vendor::Cyclone}) {
-    if (wake.stop_requested()) break;
-    FloorResult f = measure_floor(v, domain++, o.floor_samples, wake);
-    fmt::print("  {:<8} {:8} {:8.1f} µs {:8.1f} µs {:8.1f} µs {:10.1f} µs\n", f.vendor, f.received,
+  for (const BenchRun run : o.runs) {
+    const RunVendors v = vendors_of(run);
+    if (wake.stop_requested() || floor_of(floors, v)) continue;
+    FloorResult f = measure_floor(v.imu, v.fusion, domain(), o.floor_samples, wake);
+    fmt::print("  {:<16} {:8} {:8.1f} µs {:8.1f} µs {:8.1f} µs {:10.1f} µs\n", f.vendor, f.received,
                us(f.rtt.percentile(0.5)), us(f.rtt.percentile(0.99)), us(f.rtt.max()), us(f.rtt.percentile(0.5)) / 2.0);
+    std::fflush(stdout);
     floors.push_back(std::move(f));
   }
-  std::fflush(stdout);
-  fmt::print("\nEnd to end: IMU sample written → skeleton received (3 processes, 15 sensors/subject, 40 Hz)\n");
-  fmt::print("  {:<26} {:>4} {:>9} {:>9} {:>9} {:>7} {:>9} {:>9} {:>9} {:>6} {:>6} {:>8}\n", "imu→fusion→reader", "subj",
-             "samples/s", "sent/s", "skel/s", "Hz/subj", "p50", "p99", "max", "lost", "CPU%", "peak MB");
+  fmt::print("\nEnd to end: IMU samples written → skeleton received (3 processes, 15 sensors/subject, 40 Hz)\n");
+  fmt::print("  {:<26} {:>4} {:>9} {:>9} {:>9} {:>7} {:>6} {:>6} {:>8}\n", "imu→fusion→reader", "subj", "samples/s",
+             "sent/s", "skel/s", "Hz/subj", "lost", "CPU%", "peak MB");
   std::vector<E2EResult> results;
   bool all_ok = true;
   for (const BenchRun run : o.runs) {
     for (int n : o.subjects) {
       if (wake.stop_requested()) break;
-      E2EResult r = run_e2e(vendors_of(run), n, domain++, o.duration_s, o.log_dir, wake);
+      const RunVendors v = vendors_of(run);
+      E2EResult r = run_e2e(v, n, domain(), o.duration_s, o.log_dir, wake);
+      if (const FloorResult* f = floor_of(floors, v)) r.floor_rtt_p50_us = us(f->rtt.percentile(0.5));
       const double skel_rate = r.rate_per_subject_hz * static_cast<double>(r.subjects_seen);
-      fmt::print("  {:<26} {:4} {:9.0f} {:9.0f} {:9.0f} {:7.2f} {:7.0f} µs {:7.0f} µs {:7.0f} µs {:6} {:6.1f} {:8.1f}{}{}\n",
-                 r.label, n, n * 15 * 40.0, r.load_rate, skel_rate, r.rate_per_subject_hz,
-                 us(r.latency.percentile(0.5)), us(r.latency.percentile(0.99)), us(r.latency.max()), r.missing,
-                 r.fusion_cpu_percent, r.fusion.peak_rss_mb, r.error.empty() ? "" : "  ! ", r.error);
+      fmt::print("  {:<26} {:4} {:9.0f} {:9.0f} {:9.0f} {:7.2f} {:6} {:6.1f} {:8.1f}{}{}\n", r.label, n,
+                 n * 15 * 40.0, r.load_rate, skel_rate, r.rate_per_subject_hz, r.missing, r.fusion_cpu_percent,
+                 r.fusion.peak_rss_mb, r.error.empty() ? "" : "  ! ", r.error);
       std::fflush(stdout);
       all_ok &= r.error.empty();
       results.push_back(std::move(r));
     }
   }
+  fmt::print("\nLatency per stage, p50 / p99 [µs] (the completing sample's path: receive = its DDS hop into the\n"
+             "fusion, queue = callback → fusion loop, solve, write, skeleton hop = fusion write → reader)\n");
+  fmt::print("  {:<26} {:>4} {:>13} {:>13} {:>6} {:>13} {:>11} {:>11} {:>11} {:>13}\n", "imu→fusion→reader", "subj",
+             "from first", "completing", "×floor", "receive", "queue", "solve", "write", "skeleton hop");
+  auto pair = [](double a, double b) { return fmt::format("{:.0f}/{:.0f}", a, b); };
+  for (const auto& r : results) {
+    auto st = [&](const char* k) {
+      const auto it = r.fusion_stages.find(k);
+      return it == r.fusion_stages.end() ? std::string("-") : pair(it->second.p50_us, it->second.p99_us);
+    };
+    const double comp50 = us(r.latency_completing.percentile(0.5));
+    fmt::print("  {:<26} {:4} {:>13} {:>13} {:>6.2f} {:>13} {:>11} {:>11} {:>11} {:>13}\n", r.label, r.subjects,
+               pair(us(r.latency.percentile(0.5)), us(r.latency.percentile(0.99))),
+               pair(comp50, us(r.latency_completing.percentile(0.99))),
+               r.floor_rtt_p50_us > 0 ? comp50 / r.floor_rtt_p50_us : 0.0, st("receive"), st("queue"), st("solve"),
+               st("write"), pair(us(r.skeleton_hop.percentile(0.5)), us(r.skeleton_hop.percentile(0.99))));
+  }
+  std::vector<StartupResult> startups;
+  if (o.startup_repetitions > 0) {
+    fmt::print("\nStart-up: fusion, IMU and reader processes started together → first skeleton [ms] ({} times)\n",
+               o.startup_repetitions);
+    for (const BenchRun run : o.runs) {
+      if (wake.stop_requested()) break;
+      StartupResult st = measure_startup(vendors_of(run), domain(), o.startup_repetitions, o.log_dir, wake);
+      fmt::print("  {:<26} median {:6.0f}  max {:6.0f}{}{}\n", st.label, median(st.first_skeleton_ms),
+                 st.first_skeleton_ms.empty() ? 0.0 : *std::max_element(st.first_skeleton_ms.begin(), st.first_skeleton_ms.end()),
+                 st.error.empty() ? "" : "  ! ", st.error);
+      all_ok &= st.error.empty();
+      startups.push_back(std::move(st));
+    }
+  }
   fmt::print("\nlost = frames of the measured window (after 1 s warm-up, before the load stops) not received;\n"
              "CPU% = fusion process CPU time / wall time (100% = one core of 2); sent/s = what the load\n"
-             "generator achieved (all three processes share this machine's 2 cores).\n");
-  if (!o.json.empty()) io::write_text_file(o.json, results_json(floors, results));
+             "generator achieved (all three processes share this machine's 2 cores); ×floor = completing p50 /\n"
+             "the floor's round-trip p50 of the same vendors (the two hops without the fusion).\n");
+  if (!o.json.empty()) io::write_text_file(o.json, results_json(floors, results, startups));
   return all_ok && !wake.stop_requested() ? 0 : 1;
 }
 
@@ -458,11 +622,15 @@ void register_bench(CLI::App& app, int& exit_code) {
   sub->add_option("--duration", o->duration_s, "Measured seconds per run (after 1 s warm-up)")
       ->check(CLI::Range(1.0, 3600.0))
       ->capture_default_str();
-  sub->add_option("--domain", o->domain, "First DDS domain id; each run uses the next one")
-      ->check(CLI::Range(0, 200))
+  sub->add_option("--domain", o->domain, "First DDS domain id; the runs use this one and the next 15")
+      ->check(CLI::Range(0, 216))
       ->capture_default_str();
   sub->add_option("--floor-samples", o->floor_samples, "Ping-pong round trips per vendor for the floor")
       ->check(CLI::Range(10, 1000000))
+      ->capture_default_str();
+  sub->add_option("--startup", o->startup_repetitions,
+                  "Time to the first skeleton with all processes started together, this many times per run (0: skip)")
+      ->check(CLI::Range(0, 100))
       ->capture_default_str();
   sub->add_option("--json", o->json, "Also write the results as JSON to this file");
   sub->add_option("--log-dir", o->log_dir, "Where the fusion processes' logs go")->capture_default_str();

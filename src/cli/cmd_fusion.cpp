@@ -13,12 +13,14 @@
 #include <vector>
 
 #include <fmt/format.h>
+#include <nlohmann/json.hpp>
 
 #include "bus_cli_options.hpp"
 #include "commands.hpp"
 #include "signals.hpp"
 #include "subject_options.hpp"
 #include "twistmocap/bus/participant.hpp"
+#include "twistmocap/io/csv.hpp"
 #include "twistmocap/io/ros2_imu_map.hpp"
 #include "twistmocap/nodes/echo_node.hpp"
 #include "twistmocap/nodes/fusion_node.hpp"
@@ -38,6 +40,7 @@ struct FusionOptions {
   std::vector<std::string> subjects;
   double duration_s = 0.0;
   bool quiet = false;
+  std::string stage_stats;
   // ROS 2 (docs/ros2.md)
   bool ros2 = false;
   nodes::Ros2BridgeParams ros2_bridge;
@@ -55,6 +58,23 @@ io::Ros2ImuMap ros2_imu_map(const SubjectOptions& subject) {
     throw std::invalid_argument("--ros2-imu: " + subject.sensors_file +
                                 " has no ros2_imu section (example: config/sensors/ros2_imu_example.yaml)");
   return *map;
+}
+
+/// The stage timings as JSON (µs), for `twistmocap bench` and anyone profiling a deployment.
+std::string stage_stats_json(const nodes::FusionStageStats& st) {
+  nlohmann::ordered_json j = {{"frames", st.frames}};
+  auto stage = [&](const char* name, const nodes::LatencyStats& l) {
+    j[name] = {{"count", l.count()},
+               {"p50_us", static_cast<double>(l.percentile(0.5)) / 1e3},
+               {"p99_us", static_cast<double>(l.percentile(0.99)) / 1e3},
+               {"max_us", static_cast<double>(l.max()) / 1e3},
+               {"mean_us", l.mean() / 1e3}};
+  };
+  stage("receive", st.receive);
+  stage("queue", st.queue);
+  stage("solve", st.solve);
+  stage("write", st.write);
+  return j.dump(2) + "\n";
 }
 
 int run_fusion(const FusionOptions& o) {
@@ -120,6 +140,7 @@ int run_fusion(const FusionOptions& o) {
   if (timer.joinable()) timer.join();
 
   const auto c = node.counters();
+  if (!o.stage_stats.empty()) io::write_text_file(o.stage_stats, stage_stats_json(node.stage_stats()));
   if (!o.quiet) {
     fmt::print("twistmocap fusion: {} samples received ({} ignored), {} subject(s)\n", c.samples_received,
                c.samples_ignored, c.subjects.size());
@@ -147,7 +168,6 @@ int run_fusion(const FusionOptions& o) {
 }
 
 }  // namespace
-
 void register_fusion(CLI::App& app, int& exit_code) {
   auto* sub = app.add_subcommand(
       "fusion",
@@ -177,6 +197,10 @@ void register_fusion(CLI::App& app, int& exit_code) {
   sub->add_option("--duration", o->duration_s, "Stop after this many seconds (default: until SIGINT/SIGTERM)")
       ->check(CLI::PositiveNumber);
   sub->add_flag("--quiet", o->quiet, "No start and end lines");
+  sub->add_option("--stage-stats", o->stage_stats,
+                  "At exit, write where the frames' time went inside this process as JSON to this file: for "
+                  "frames completed by an arriving sample, its DDS hop (publish → callback), the queue (callback "
+                  "→ taken), solve and write; p50/p99/max in µs (twistmocap bench reads it)");
   const std::string g = "ROS 2";
   sub->add_flag("--ros2", o->ros2,
                 "Also publish for ROS 2 (docs/ros2.md): rt/tf, rt/tf_static, <ns>/joint_states and "

@@ -73,6 +73,7 @@ void to_message(const FusedFrame& f, const MessageOrigin& origin, bus::Skeleton&
   k.oldest_sensor_stamp_ns = f.oldest_sensor_stamp_ns;
   k.newest_sensor_stamp_ns = f.newest_sensor_stamp_ns;
   k.first_sample_publish_stamp_ns = f.first_sample_publish_ns ? f.first_sample_publish_ns : f.completing_sample_publish_ns;
+  k.completing_sample_publish_stamp_ns = f.completing_sample_publish_ns;
   k.fusion_state = to_message(f.state);
   k.calibrated = f.calibrated;
   for (std::size_t seg = 0; seg < kSegmentCount; ++seg) k.segments[seg].stale = f.segment_stale[seg];

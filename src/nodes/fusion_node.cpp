@@ -1,7 +1,8 @@
 // The fusion node: a thin adapter around one SubjectFusion per subject. Callbacks (middleware
-// thread) push into three queues under one mutex; spin_once() swaps them out, converts, feeds
-// the subjects, and writes what comes out — Skeleton per released frame, Calibration whenever
-// the calibration in force changes, Status when due.
+// thread) stamp the arrival and push into three queues under one mutex; spin_once() swaps them
+// out, converts, feeds the subjects, and writes what comes out — Skeleton per released frame
+// (right after the sample that completed it), Calibration whenever the calibration in force
+// changes, Status when due.
 
 #include "twistmocap/nodes/fusion_node.hpp"
 
@@ -30,7 +31,12 @@ struct FusionNode::Impl {
   // --- queues, filled on the middleware thread
   std::mutex queue_mutex;
   std::condition_variable queue_cv;
-  std::vector<bus::ImuSample> samples_in;
+  /// A sample and when its callback ran (the `receive` and `queue` stages).
+  struct Received {
+    bus::ImuSample sample;
+    std::int64_t received_ns = 0;
+  };
+  std::vector<Received> samples_in;
   std::vector<bus::Command> commands_in;
   std::vector<bus::ReaderEvent> events_in;
   bool stop = false;
@@ -45,11 +51,20 @@ struct FusionNode::Impl {
   std::map<std::uint32_t, Subject> subjects;
 
   // --- scratch, reused per frame
-  std::vector<bus::ImuSample> samples;
+  std::vector<Received> samples;
   std::vector<bus::Command> commands;
   std::vector<bus::ReaderEvent> events;
   FusedFrame frame;
   bus::Skeleton skeleton;
+
+  /// Earliest time at which some subject has a frame (bounded wait) or a Status due without
+  /// new input: lowered per touched subject, recomputed over all subjects when reached.
+  std::int64_t next_sweep_ns = 0;
+  std::int64_t counters_published_ns = 0;
+
+  // --- stage timings (read by stage_stats() from other threads)
+  mutable std::mutex stages_mutex;
+  FusionStageStats stages;
 
   // --- counters (read by counters() from other threads)
   mutable std::mutex counters_mutex;
@@ -84,20 +99,28 @@ struct FusionNode::Impl {
     Subject& s = subject(c.subject_id);
     if (cmd) s.fusion.command(*cmd);
     publish_calibration_if_changed(s);
+    touched(s, clock());
   }
 
-  void handle_sample(const bus::ImuSample& m, std::int64_t now) {
+  /// Feeds one sample to its subject and publishes the frames it makes due at once.
+  void handle_sample(const Received& r, std::int64_t now) {
+    const bus::ImuSample& m = r.sample;
     ++samples_received;
     const auto it = subjects.find(m.subject_id);
-    if (it != subjects.end()) {
-      it->second.fusion.add(from_message(m), now);
-      return;
-    }
-    if (!serves(m.subject_id) || !fresh_subject->map().segment_of(m.sensor_id)) {
+    if (it == subjects.end() && (!serves(m.subject_id) || !fresh_subject->map().segment_of(m.sensor_id))) {
       ++samples_ignored;  // not ours, or an unknown sensor of a subject not seen yet
       return;
     }
-    subject(m.subject_id).fusion.add(from_message(m), now);
+    Subject& s = it != subjects.end() ? it->second : subject(m.subject_id);
+    const std::int64_t taken = clock();
+    s.fusion.add(from_message(m), now);
+    publish_frames(s, now, &r, taken);
+    touched(s, now);
+  }
+
+  /// A subject's deadline may now be earlier than the sweep's.
+  void touched(const Subject& s, std::int64_t now) {
+    if (auto t = s.fusion.next_deadline(now)) next_sweep_ns = std::min(next_sweep_ns, *t);
   }
 
   void handle_event(const bus::ReaderEvent& e) {
@@ -106,15 +129,30 @@ struct FusionNode::Impl {
     if (it == subjects.end()) return;
     if (e.kind == K::DeadlineMissed) it->second.fusion.deadline_missed(e.key.sensor_id);
     else if (e.kind == K::InstanceNoWriters || e.kind == K::InstanceDisposed) it->second.fusion.sensor_lost(e.key.sensor_id);
+    touched(it->second, clock());
   }
 
-  void publish_frames(Subject& s, std::int64_t now) {
+  /// Writes the frames due at `now`. `completing`: the sample just added (taken from the queue
+  /// at `taken`); a frame it completed is timed stage by stage.
+  void publish_frames(Subject& s, std::int64_t now, const Received* completing = nullptr, std::int64_t taken = 0) {
     while (s.fusion.next_frame(now, frame)) {
+      const bool timed = completing != nullptr && frame.completing_sample_publish_ns == completing->sample.publish_stamp_ns;
+      const std::int64_t solved = timed ? clock() : 0;
       publish_calibration_if_changed(s);  // a calibration completed with this frame
       to_message(frame, s.origin, skeleton);
       skeleton.fusion_publish_stamp_ns = clock();
       if (skeleton_writer->write(skeleton)) ++s.frames_written;
       else ++write_failures;
+      if (timed) {
+        const std::int64_t written = clock();
+        std::lock_guard lock(stages_mutex);
+        stages.receive.add(completing->received_ns - completing->sample.publish_stamp_ns);
+        stages.queue.add(taken - completing->received_ns);
+        stages.solve.add(solved - taken);
+        stages.write.add(written - solved);
+        ++stages.frames;
+        completing = nullptr;  // one frame per completing sample
+      }
       if (params.on_skeleton) params.on_skeleton(skeleton);
     }
     if (s.fusion.status_due(now)) {
@@ -123,13 +161,19 @@ struct FusionNode::Impl {
     }
   }
 
-  /// How long the loop may sleep without missing a frame's bounded wait or a Status, capped.
-  std::int64_t wait_ns(std::int64_t now) const {
-    std::int64_t wake = now + 100'000'000;
-    for (const auto& [id, s] : subjects)
-      if (auto t = s.fusion.next_deadline(now)) wake = std::min(wake, *t);
-    return std::max<std::int64_t>(wake - now, 0);
+  /// Frames released by their bounded wait and Status reports, for every subject, once the
+  /// earliest deadline is reached; then the next one (capped at 100 ms).
+  void sweep(std::int64_t now) {
+    if (now < next_sweep_ns) return;
+    next_sweep_ns = now + 100'000'000;
+    for (auto& [id, s] : subjects) {
+      publish_frames(s, now);
+      touched(s, now);
+    }
   }
+
+  /// How long the loop may sleep without missing a frame's bounded wait or a Status.
+  std::int64_t wait_ns(std::int64_t now) const { return std::max<std::int64_t>(next_sweep_ns - now, 0); }
 
   void publish_counters() {
     std::lock_guard lock(counters_mutex);
@@ -149,13 +193,18 @@ struct FusionNode::Impl {
     }
   }
 
-  void enqueue(auto& queue, const auto& item) {
+  /// Wakes the loop only when the queues were empty: otherwise it has not gone to sleep yet
+  /// (it checks them under the lock before waiting) and takes this item with the others.
+  void enqueue(auto& queue, auto&& item) {
+    bool was_empty;
     {
       std::lock_guard lock(queue_mutex);
-      queue.push_back(item);
+      was_empty = samples_in.empty() && commands_in.empty() && events_in.empty();
+      queue.push_back(std::forward<decltype(item)>(item));
     }
-    queue_cv.notify_one();
+    if (was_empty) queue_cv.notify_one();
   }
+  void enqueue_sample(const bus::ImuSample& m) { enqueue(samples_in, Received{m, clock()}); }
 
   /// Moves the queued input out; false when stopped.
   bool take_input(bool wait) {
@@ -171,18 +220,23 @@ struct FusionNode::Impl {
     return true;
   }
 
-  void process_input() {
+  /// `always_count`: publish the counters now (spin_once); the loop does it every 10 ms, since
+  /// copying every subject's counts per wake-up would cost more than the fusion at 200 subjects.
+  void process_input(bool always_count) {
     high_water = std::max<std::uint64_t>(high_water, samples.size());
     const std::int64_t now = clock();
     for (const auto& c : commands) handle_command(c);
-    for (const auto& m : samples) handle_sample(m, now);
+    for (const auto& r : samples) handle_sample(r, now);
     for (const auto& e : events) handle_event(e);
     samples.clear();
     commands.clear();
     events.clear();
     const std::int64_t t = clock();
-    for (auto& [id, s] : subjects) publish_frames(s, t);
-    publish_counters();
+    sweep(t);
+    if (always_count || t - counters_published_ns >= 10'000'000) {
+      publish_counters();
+      counters_published_ns = t;
+    }
   }
 };
 
@@ -216,7 +270,7 @@ FusionNode::FusionNode(bus::Participant& participant, BodyModel model, SensorMap
 
   bus::ReaderOptions<bus::ImuSample> imu;
   imu.topic_name = params_.imu_topic;
-  imu.on_sample = [&I](const bus::ImuSample& m) { I.enqueue(I.samples_in, m); };
+  imu.on_sample = [&I](const bus::ImuSample& m) { I.enqueue_sample(m); };
   imu.on_event = [&I](const bus::ReaderEvent& e) { I.enqueue(I.events_in, e); };
   I.imu_reader = participant.make_reader<bus::ImuSample>(imu);
   bus::ReaderOptions<bus::Command> cmd;
@@ -250,19 +304,24 @@ void FusionNode::join() {
   if (thread_.joinable() && thread_.get_id() != std::this_thread::get_id()) thread_.join();
 }
 
-void FusionNode::offer(const bus::ImuSample& sample) { impl_->enqueue(impl_->samples_in, sample); }
+void FusionNode::offer(const bus::ImuSample& sample) { impl_->enqueue_sample(sample); }
 
 FusionCounters FusionNode::counters() const {
   std::lock_guard lock(impl_->counters_mutex);
   return impl_->counters;
 }
 
+FusionStageStats FusionNode::stage_stats() const {
+  std::lock_guard lock(impl_->stages_mutex);
+  return impl_->stages;
+}
+
 void FusionNode::spin_once() {
-  if (impl_->take_input(false)) impl_->process_input();
+  if (impl_->take_input(false)) impl_->process_input(true);
 }
 
 void FusionNode::run() {
-  while (impl_->take_input(true)) impl_->process_input();
+  while (impl_->take_input(true)) impl_->process_input(false);
   impl_->publish_counters();
 }
 

@@ -485,7 +485,7 @@ function skeletonOf(subject, tNs) {
   return {
     subject_id: subject.id, source_id: 1, frame_sequence: subject.seq, frame_stamp_ns: tNs,
     oldest_sensor_stamp_ns: tNs - 1_000_000n, newest_sensor_stamp_ns: tNs,
-    first_sample_publish_stamp_ns: tNs, fusion_publish_stamp_ns: nowNs(),
+    first_sample_publish_stamp_ns: tNs, completing_sample_publish_stamp_ns: tNs, fusion_publish_stamp_ns: nowNs(),
     fusion_state: subject.state, calibrated: subject.calibrated, segments, joints,
   };
 }

@@ -22,7 +22,7 @@ const DEF = {
     "# twistmocap/skeleton: one fused full-body frame (idl/Skeleton.idl)\n" +
     "uint32 subject_id\nuint32 source_id\nuint64 frame_sequence\nint64 frame_stamp_ns\n" +
     "int64 oldest_sensor_stamp_ns\nint64 newest_sensor_stamp_ns\n" +
-    "int64 first_sample_publish_stamp_ns\nint64 fusion_publish_stamp_ns\n" +
+    "int64 first_sample_publish_stamp_ns\nint64 completing_sample_publish_stamp_ns\nint64 fusion_publish_stamp_ns\n" +
     "uint8 fusion_state\nbool calibrated\n" +
     "twistmocap_msgs/SegmentPose[15] segments\ntwistmocap_msgs/JointAngles[14] joints\n",
   "twistmocap_msgs/msg/SegmentCalibration":

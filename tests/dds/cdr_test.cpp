@@ -265,7 +265,8 @@ TEST(CdrSchema, EveryTypeIsDefinedAndTheFieldsAreTheIdls) {
                               "earth_r_sensor", "filter_flags", "has_gyro", "has_acc", "has_mag", "gyro_rad_s",
                               "acc_m_s2", "mag_ut"});
   expect_complete<Skeleton>({"subject_id", "source_id", "frame_sequence", "frame_stamp_ns", "oldest_sensor_stamp_ns",
-                             "newest_sensor_stamp_ns", "first_sample_publish_stamp_ns", "fusion_publish_stamp_ns",
+                             "newest_sensor_stamp_ns", "first_sample_publish_stamp_ns", "completing_sample_publish_stamp_ns",
+                             "fusion_publish_stamp_ns",
                              "fusion_state", "calibrated", "segments", "joints"});
   expect_complete<Calibration>({"subject_id", "source_id", "sequence_number", "stamp_ns", "pose", "segments"});
   expect_complete<Command>({"subject_id", "source_id", "sequence_number", "stamp_ns", "kind", "hold_s"});

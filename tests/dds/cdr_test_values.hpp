@@ -44,6 +44,7 @@ inline Skeleton make_skeleton(int seed, std::uint64_t frame = 77) {
   m.oldest_sensor_stamp_ns = -200;
   m.newest_sensor_stamp_ns = 300;
   m.first_sample_publish_stamp_ns = 400;
+  m.completing_sample_publish_stamp_ns = 450 + seed;
   m.fusion_publish_stamp_ns = 500 + seed;
   m.fusion_state = FusionState::Degraded;
   m.calibrated = true;

@@ -59,6 +59,7 @@ json to_json(const bus::Skeleton& m) {
           {"frame_stamp_ns", m.frame_stamp_ns}, {"oldest_sensor_stamp_ns", m.oldest_sensor_stamp_ns},
           {"newest_sensor_stamp_ns", m.newest_sensor_stamp_ns},
           {"first_sample_publish_stamp_ns", m.first_sample_publish_stamp_ns},
+          {"completing_sample_publish_stamp_ns", m.completing_sample_publish_stamp_ns},
           {"fusion_publish_stamp_ns", m.fusion_publish_stamp_ns},
           {"fusion_state", static_cast<int>(m.fusion_state)}, {"calibrated", m.calibrated},
           {"segments", segments}, {"joints", joints}};

@@ -107,6 +107,9 @@ struct Skeleton {
   std::int64_t oldest_sensor_stamp_ns = 0;   ///< oldest sensor stamp among samples used
   std::int64_t newest_sensor_stamp_ns = 0;   ///< newest sensor stamp among samples used
   std::int64_t first_sample_publish_stamp_ns = 0;  ///< earliest publish stamp of those samples
+  /// Publish stamp of the sample that completed the frame (the newest one used; for a frame
+  /// released by its bounded wait, the newest that arrived): latency from it is the fusion's own.
+  std::int64_t completing_sample_publish_stamp_ns = 0;
   std::int64_t fusion_publish_stamp_ns = 0;  ///< fusion's wall clock at write
   FusionState fusion_state = FusionState::WaitingForSensors;
   bool calibrated = false;

@@ -10,8 +10,14 @@
 // The logic is core's SubjectFusion (one per subject); this class enqueues, converts
 // (fusion_messages.hpp) and writes.
 //
-// Threading: the middleware callbacks only convert and enqueue; run() (the caller's thread,
-// or start()'s owned thread) does all computation and publishing. stop() is thread-safe.
+// Threading: the middleware callbacks only convert, stamp the arrival and enqueue; run() (the
+// caller's thread, or start()'s owned thread) does all computation and publishing. stop() is
+// thread-safe.
+//
+// Latency: a frame is solved and written as soon as the sample that completes it has been
+// taken from the queue (not after the rest of the batch); frames released by their bounded
+// wait and Status reports are due at the earliest deadline of any subject, kept up to date per
+// sample, so a wake-up costs the subjects it touches, not all of them.
 
 #include <atomic>
 #include <condition_variable>
@@ -30,6 +36,7 @@
 #include "twistmocap/core/body/sensor_map.hpp"
 #include "twistmocap/core/fusion/subject_fusion.hpp"
 #include "twistmocap/nodes/clock.hpp"
+#include "twistmocap/nodes/stream_stats.hpp"
 
 namespace twistmocap::nodes {
 
@@ -72,6 +79,16 @@ struct FusionCounters {
   std::map<std::uint32_t, FusionSubjectCounters> subjects;
 };
 
+/// Where a frame's time goes inside the fusion, for frames completed by an arriving sample
+/// (those released by the bounded wait are not counted): the stages of `twistmocap bench`.
+struct FusionStageStats {
+  LatencyStats receive;  ///< completing sample: publish stamp → the reader callback here (the DDS hop)
+  LatencyStats queue;    ///< callback → taken by the fusion loop (wake-up, the batch before it)
+  LatencyStats solve;    ///< taken → frame assembled and solved (calibrated frames: FrameSolver)
+  LatencyStats write;    ///< solved → Skeleton converted and written
+  std::uint64_t frames = 0;  ///< frames counted
+};
+
 class FusionNode {
  public:
   /// model and sensors are used for every subject. Throws std::invalid_argument when the
@@ -95,6 +112,7 @@ class FusionNode {
   void join();
 
   FusionCounters counters() const;
+  FusionStageStats stage_stats() const;
   const FusionNodeParams& params() const { return params_; }
 
  private:

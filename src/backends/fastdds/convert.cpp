@@ -90,6 +90,7 @@ void from_wire(const msg::ImuSample& in, bus::ImuSample& out) {
 void to_wire(const bus::Skeleton& in, msg::Skeleton& out) {
   TO(subject_id); TO(source_id); TO(frame_sequence); TO(frame_stamp_ns);
   TO(oldest_sensor_stamp_ns); TO(newest_sensor_stamp_ns); TO(first_sample_publish_stamp_ns);
+  TO(completing_sample_publish_stamp_ns);
   TO(fusion_publish_stamp_ns); TO_ENUM(fusion_state); TO(calibrated);
   to_wire_array(in.segments, out.segments());
   to_wire_array(in.joints, out.joints());
@@ -97,6 +98,7 @@ void to_wire(const bus::Skeleton& in, msg::Skeleton& out) {
 void from_wire(const msg::Skeleton& in, bus::Skeleton& out) {
   FROM(subject_id); FROM(source_id); FROM(frame_sequence); FROM(frame_stamp_ns);
   FROM(oldest_sensor_stamp_ns); FROM(newest_sensor_stamp_ns); FROM(first_sample_publish_stamp_ns);
+  FROM(completing_sample_publish_stamp_ns);
   FROM(fusion_publish_stamp_ns); FROM_ENUM(fusion_state); FROM(calibrated);
   from_wire_array(in.segments(), out.segments);
   from_wire_array(in.joints(), out.joints);
