@@ -17,6 +17,11 @@ QosSpec qos_spec(QosProfile profile) {
       q.deadline = 50ms;
       q.liveliness_lease = 1s;
       break;
+    case QosProfile::ImuStreamReader:
+      q.reliability = Reliability::BestEffort;
+      q.history_depth = 4;
+      q.liveliness_lease = 1s;
+      break;
     case QosProfile::SkeletonWriter:
       // Reliable writer keeps 1 s so reliable readers (recorders) can repair; exclusive
       // ownership lets a hot-standby fusion take over when the strong one leaves.
@@ -67,8 +72,9 @@ QosSpec qos_spec(QosProfile profile) {
 }
 
 namespace {
-constexpr std::array<std::pair<QosProfile, std::string_view>, 12> kNames = {{
+constexpr std::array<std::pair<QosProfile, std::string_view>, 13> kNames = {{
     {QosProfile::ImuStream, "imu_stream"},
+    {QosProfile::ImuStreamReader, "imu_stream_reader"},
     {QosProfile::SkeletonWriter, "skeleton_writer"},
     {QosProfile::SkeletonBestEffort, "skeleton_best_effort"},
     {QosProfile::SkeletonReliable, "skeleton_reliable"},

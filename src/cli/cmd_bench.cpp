@@ -166,7 +166,11 @@ int run_load(const HelperOptions& o) {
   Wakeup wake;
   StopOnSignal signals([&wake] { wake.request_stop(); });
   auto p = bus::make_participant(local_options(*o.vendor, o.domain, "twistmocap-bench-load"));
-  auto writer = p->make_writer<bus::ImuSample>();
+  // One writer per subject, as one IMU node per subject has: a writer's instances are its
+  // subject's 15 sensors (Fast DDS 2.9 scans a writer's instances for the next deadline on every
+  // write, so one writer for all subjects would measure that scan, not a deployment).
+  std::vector<std::unique_ptr<bus::Writer<bus::ImuSample>>> writers;
+  for (int subj = 1; subj <= o.subjects; ++subj) writers.push_back(p->make_writer<bus::ImuSample>());
   // Precompute one subject's 40 Hz quaternions (noise-free: the load is what is measured).
   const BodyModel model = make_body_model(1.75);
   const auto motion = make_builtin_motion("upper_limb");
@@ -176,7 +180,7 @@ int run_load(const HelperOptions& o) {
   ImuSimulator sim(model, *motion, mounts, sp);
   const ImuRecording rec = sim.run();
   const std::size_t frames = rec.sensors.front().t_ns.size();
-  writer->wait_for_matched(1, 10s);
+  for (auto& w : writers) w->wait_for_matched(1, 10s);
   std::int64_t tick = (now_ns() / kFramePeriodNs + 2) * kFramePeriodNs;
   const std::int64_t first_tick = tick;
   const std::int64_t end = tick + static_cast<std::int64_t>(o.duration_s * 1e9);
@@ -195,7 +199,7 @@ int run_load(const HelperOptions& o) {
         s.sensor_stamp_ns = tick;
         s.publish_stamp_ns = now_ns();
         s.earth_R_sensor = {q.w(), q.x(), q.y(), q.z()};
-        writer->write(s);
+        writers[static_cast<std::size_t>(subj - 1)]->write(s);
       }
     }
     ++k;

@@ -502,7 +502,7 @@ DashboardNode::DashboardNode(bus::Participant& participant, web::FoxgloveServer&
   cs.on_sample = [&I](const bus::Calibration& c) { I.push({c, I.now()}); };
   I.calibration_reader = participant.make_reader<bus::Calibration>(cs);
   bus::ReaderOptions<bus::ImuSample> is;
-  is.qos = bus::QosProfile::ImuStream;
+  is.qos = bus::QosProfile::ImuStreamReader;
   is.on_sample = [&I](const bus::ImuSample& m) {
     const std::int64_t t = I.now();
     std::lock_guard<std::mutex> lock(I.stream_mutex);

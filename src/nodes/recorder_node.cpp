@@ -254,7 +254,7 @@ RecorderNode::RecorderNode(bus::Participant& participant, RecorderNodeParams par
   I.subscribe<bus::Status>(p.status_topic, bus::QosProfile::StatusLatched);
   I.subscribe<bus::Command>(p.command_topic, bus::QosProfile::CommandQueue);
   I.subscribe<bus::Skeleton>(p.skeleton_topic, bus::QosProfile::SkeletonReliable);
-  I.subscribe<bus::ImuSample>(p.imu_topic, bus::QosProfile::ImuStream);
+  I.subscribe<bus::ImuSample>(p.imu_topic, bus::QosProfile::ImuStreamReader);
   if (p.ros2) {
     I.subscribe<bus::ros2::TFMessage>(p.tf_static_topic.empty() ? "rt/tf_static" : p.tf_static_topic,
                                       bus::QosProfile::Ros2TfStatic);

@@ -76,6 +76,12 @@ TEST(QosTable, MatchesDesignSection3) {
   EXPECT_EQ(imu.deadline, std::optional<std::chrono::nanoseconds>(50ms));
   EXPECT_EQ(imu.liveliness_lease, std::optional<std::chrono::nanoseconds>(1s));
   EXPECT_EQ(imu.durability, Durability::Volatile);
+  // Our readers request no deadline (Fast DDS's per-sample cost); all else as the writers'.
+  QosSpec imu_reader = qos_spec(QosProfile::ImuStreamReader);
+  EXPECT_EQ(imu_reader.deadline, std::nullopt);
+  imu_reader.deadline = imu.deadline;
+  EXPECT_EQ(imu_reader, imu);
+  EXPECT_EQ(TopicTraits<ImuSample>::reader_qos, QosProfile::ImuStreamReader);
 
   const QosSpec sk = qos_spec(QosProfile::SkeletonWriter);
   EXPECT_EQ(sk.reliability, Reliability::Reliable);
@@ -95,7 +101,7 @@ TEST(QosTable, MatchesDesignSection3) {
 }
 
 TEST(QosTable, NamesRoundTrip) {
-  for (auto p : {QosProfile::ImuStream, QosProfile::SkeletonWriter, QosProfile::SkeletonBestEffort,
+  for (auto p : {QosProfile::ImuStream, QosProfile::ImuStreamReader, QosProfile::SkeletonWriter, QosProfile::SkeletonBestEffort,
                  QosProfile::SkeletonReliable, QosProfile::CalibrationLatched, QosProfile::CommandQueue,
                  QosProfile::StatusLatched}) {
     EXPECT_EQ(qos_profile_from_name(name(p)), p) << name(p);

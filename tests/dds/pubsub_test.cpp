@@ -204,7 +204,8 @@ TEST_P(PubSub, ImuDisposeNamesSubjectAndSensor) {
 }
 
 TEST_P(PubSub, DeadlineMissedNamesTheSilentSensor) {
-  auto l = link<ImuSample>("deadline");
+  // A reader that requests the writers' 50 ms (our readers do not: QosProfile::ImuStreamReader).
+  auto l = link<ImuSample>("deadline", QosProfile::ImuStream);
   ASSERT_TRUE(publish_until<ImuSample>(*l->writer, l->got, [](int i) { return make_imu(3, 0x0A0B0C0D, i); },
                                        at_least(3)));
   // The writer now stays alive but silent: the reader's 50 ms deadline must fire.

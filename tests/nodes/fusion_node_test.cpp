@@ -234,7 +234,8 @@ TEST(FusionNodeOnFakeBus, StatusReportsBadSamplesStaleSensorsAndTransportEvents)
   const bus::SensorHealth& h5 = st.sensors[index(SegmentId::LeftForearm)];
   EXPECT_TRUE(h5.stale);
   EXPECT_FALSE(h5.alive);
-  EXPECT_EQ(h5.deadline_missed, 1u);
+  // The transport's report, plus the fusion's own count: 0.5 s of silence = 10 periods of 50 ms.
+  EXPECT_EQ(h5.deadline_missed, 1u + 10u);
   EXPECT_FALSE(st.sensors[index(SegmentId::RightForearm)].stale);
   EXPECT_TRUE(st.sensors[index(SegmentId::RightForearm)].alive);
   EXPECT_EQ(st.frames_published, rig.skeletons(1).size());

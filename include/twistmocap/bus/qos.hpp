@@ -10,7 +10,12 @@
 namespace twistmocap::bus {
 
 enum class QosProfile : std::uint8_t {
-  ImuStream,           ///< best effort, keep last 4, deadline 50 ms, liveliness automatic 1 s
+  ImuStream,           ///< writer: best effort, keep last 4, deadline 50 ms, liveliness automatic 1 s
+  /// reader: ImuStream without the deadline. Fast DDS 2.9 finds a reader's next deadline by
+  /// scanning all its instances on every sample (O(instances): a third of the fusion's CPU at
+  /// 100 subjects × 15 sensors); the fusion counts missed deadlines itself (SubjectFusion).
+  /// Compatible with the writers' offered 50 ms (offered ≤ requested).
+  ImuStreamReader,
   SkeletonWriter,      ///< reliable, keep last 40 (1 s at 40 Hz), exclusive ownership
   SkeletonBestEffort,  ///< reader: best effort, keep last 1, exclusive ownership (dashboards)
   SkeletonReliable,    ///< reader: reliable, keep last 40, exclusive ownership (recorders)

@@ -39,7 +39,7 @@ template <>
 struct TopicTraits<ImuSample> {
   static constexpr Topic topic = Topic::Imu;
   static constexpr QosProfile writer_qos = QosProfile::ImuStream;
-  static constexpr QosProfile reader_qos = QosProfile::ImuStream;
+  static constexpr QosProfile reader_qos = QosProfile::ImuStreamReader;
 };
 template <>
 struct TopicTraits<Skeleton> {

@@ -22,6 +22,7 @@ const SensorMap& checked(const BodyModel& model, const SensorMap& map, const Sub
   if (map.size() == 0) throw std::invalid_argument("subject fusion: the sensor map is empty");
   if (!(p.assembler.frame_rate_hz > 0.0)) throw std::invalid_argument("subject fusion: frame rate must be > 0 Hz");
   if (p.status_period_ns <= 0) throw std::invalid_argument("subject fusion: status period must be > 0");
+  if (p.deadline_ns && *p.deadline_ns <= 0) throw std::invalid_argument("subject fusion: deadline must be > 0");
   return map;
 }
 
@@ -40,6 +41,7 @@ SubjectFusion::SubjectFusion(const BodyModel& model, const SensorMap& map, Subje
       health_.push_back(h);
     }
   readings_.reserve(health_.size());
+  deadline_due_ns_.assign(health_.size(), 0);
   if (map.sensor_on(SegmentId::Torso)) trunk_ = SegmentId::Torso;
   else if (map.sensor_on(SegmentId::Pelvis)) trunk_ = SegmentId::Pelvis;
   if (params_.auto_calibrate) begin_calibration(CalibrationStart::Auto, 0.0);
@@ -63,6 +65,10 @@ SampleVerdict SubjectFusion::add(const OrientationSample& r, std::int64_t now_ns
     return v;
   }
   SensorHealth& h = health_[*i];
+  if (params_.deadline_ns) {
+    count_missed_deadlines(now_ns);  // the gap this sample ends
+    deadline_due_ns_[*i] = now_ns + *params_.deadline_ns;
+  }
   if (!h.alive || !h.seen) status_dirty_ = true;
   h.filter_flags = r.filter_flags;
   h.last_sensor_stamp_ns = r.sensor_stamp_ns;
@@ -77,8 +83,22 @@ void SubjectFusion::deadline_missed(SensorId sensor) {
   }
 }
 
+void SubjectFusion::count_missed_deadlines(std::int64_t now_ns) {
+  if (!params_.deadline_ns) return;
+  const std::int64_t period = *params_.deadline_ns;
+  for (std::size_t i = 0; i < health_.size(); ++i) {
+    std::int64_t& due = deadline_due_ns_[i];
+    if (due == 0 || now_ns < due) continue;
+    const std::int64_t missed = 1 + (now_ns - due) / period;  // one per period of silence
+    health_[i].deadline_missed += static_cast<std::uint32_t>(missed);
+    due += missed * period;
+    status_dirty_ = true;
+  }
+}
+
 void SubjectFusion::sensor_lost(SensorId sensor) {
   if (auto i = slot(sensor)) {
+    deadline_due_ns_[*i] = 0;  // no live sender: no deadline (as DDS: not for a not-alive instance)
     health_[*i].alive = false;
     status_dirty_ = true;
   }
@@ -168,6 +188,7 @@ bool SubjectFusion::command(const FusionCommand& cmd) {
 }
 
 bool SubjectFusion::next_frame(std::int64_t now_ns, FusedFrame& out) {
+  count_missed_deadlines(now_ns);
   std::optional<AssembledFrame> f = assembler_.poll(now_ns);
   if (!f) return false;
   readings_.clear();

@@ -248,6 +248,35 @@ TEST(SubjectFusion, StoppedSensorIsStaleWhileFramesKeepTheirRate) {
   EXPECT_EQ(rig.fusion.state(), FusionState::Tracking);
 }
 
+TEST(SubjectFusion, MissedDeadlinesAreCountedFromArrivalsOnePerSilentPeriod) {
+  Rig rig(fast_params(true));
+  const auto pose = test::reference_pose(CalibrationPose::NPose, kFacing);
+  rig.hold(pose, 0.5);  // 40 Hz: every gap 25 ms, inside the 50 ms deadline
+  for (const auto& s : rig.fusion.sensors()) EXPECT_EQ(s.deadline_missed, 0u) << s.sensor;
+  const SensorId stopped = *rig.map.sensor_on(SegmentId::RightThigh);
+  const std::int64_t last_arrival = rig.t - kPeriod;
+  rig.hold(pose, 0.5, stopped);  // 20 ticks silent: ends at now = last_arrival + 500 ms
+  const std::int64_t now = rig.t - kPeriod;
+  const auto expected = static_cast<std::uint32_t>((now - last_arrival) / 50'000'000);  // DDS: one per period
+  for (const auto& s : rig.fusion.sensors()) EXPECT_EQ(s.deadline_missed, s.sensor == stopped ? expected : 0u) << s.sensor;
+  EXPECT_EQ(expected, 10u);
+  // Back: counting restarts from its new arrival; no miss while it keeps the rate.
+  rig.hold(pose, 0.5);
+  for (const auto& s : rig.fusion.sensors()) EXPECT_EQ(s.deadline_missed, s.sensor == stopped ? expected : 0u) << s.sensor;
+  // A sensor reported lost (no live writer) misses no deadline, as a not-alive DDS instance.
+  rig.fusion.sensor_lost(stopped);
+  rig.hold(pose, 0.5, stopped);
+  for (const auto& s : rig.fusion.sensors())
+    if (s.sensor == stopped) EXPECT_EQ(s.deadline_missed, expected);
+  // Off: none counted.
+  SubjectFusionParams off = fast_params(true);
+  off.deadline_ns.reset();
+  Rig quiet(off);
+  quiet.hold(pose, 0.2);
+  quiet.hold(pose, 0.5, stopped);
+  for (const auto& s : quiet.fusion.sensors()) EXPECT_EQ(s.deadline_missed, 0u);
+}
+
 TEST(SubjectFusion, TransportEventsAreCountedPerSensor) {
   Rig rig(fast_params(true));
   rig.hold(test::reference_pose(CalibrationPose::NPose, kFacing), 0.1);

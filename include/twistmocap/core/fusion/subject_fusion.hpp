@@ -74,7 +74,10 @@ struct SensorHealth {
   SensorId sensor = 0;
   SegmentId segment = SegmentId::Pelvis;
   SensorCounters samples;             ///< offered samples by verdict
-  std::uint32_t deadline_missed = 0;  ///< the transport's missed-deadline reports
+  /// Missed deadlines: arrival gaps of more than SubjectFusionParams::deadline_ns (one per
+  /// period of silence, as DDS counts them), plus the transport's reports if its readers ask
+  /// for a deadline.
+  std::uint32_t deadline_missed = 0;
   bool seen = false;                  ///< an accepted sample ever arrived
   bool alive = false;                 ///< a live sender serves it (false after sensor_lost)
   bool stale = false;                 ///< missed the last frame (or never seen)
@@ -102,6 +105,11 @@ struct SubjectFusionParams {
   FrameSolverParams solver{};
   /// Calibrate from the first still N-pose then T-pose; false: only on command.
   bool auto_calibrate = true;
+  /// A sensor whose samples stop arriving for this long misses a deadline, and again for each
+  /// further such period (the IMU topic's offered deadline, 2 periods at 40 Hz). Counted here
+  /// from arrival times, not by the transport: Fast DDS 2.9's reader deadline costs a scan of
+  /// every instance per sample. nullopt = not counted.
+  std::optional<std::int64_t> deadline_ns = 50'000'000;
   /// A status report at least this often [ns] …
   std::int64_t status_period_ns = 500'000'000;
   /// … and on a change, but not more often than this [ns].
@@ -169,6 +177,7 @@ class SubjectFusion {
   void set_calibration(Calibration c, std::optional<CalibrationStart> start, std::optional<CalibrationReport> report);
   void reset_calibration();
   std::optional<std::size_t> slot(SensorId s) const;
+  void count_missed_deadlines(std::int64_t now_ns);
 
   BodyModel model_;
   SensorMap map_;
@@ -177,6 +186,8 @@ class SubjectFusion {
 
   FrameAssembler assembler_;
   std::vector<SensorHealth> health_;
+  /// Per health_ slot: when the current deadline period of silence ends (0: no sample yet).
+  std::vector<std::int64_t> deadline_due_ns_;
   SensorCounters unknown_sensor_samples_;  ///< samples of sensors not in the map
   std::vector<SensorReading> readings_;  ///< scratch for the solver
 
