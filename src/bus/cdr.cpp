@@ -27,6 +27,10 @@ constexpr std::uint8_t enum_max(CommandKind) { return 5; }
 template <class T>
 constexpr bool is_primitive = std::is_arithmetic_v<T>;
 
+[[noreturn]] void throw_beyond_bound(std::size_t n, std::size_t max) {
+  throw BusError("CDR: a sequence of " + std::to_string(n) + " elements, beyond its bound " + std::to_string(max));
+}
+
 class Encoder {
  public:
   explicit Encoder(std::vector<std::byte>& out) : out_(out), base_(out.size() + 4) {
@@ -60,6 +64,12 @@ class Encoder {
   template <class T, std::size_t N>
   void operator()(const std::array<T, N>& a) {
     for (const T& e : a) visit(*this, e);
+  }
+  /// sequence<T, max>: a longer one has no wire form.
+  template <class T>
+  void bounded(const std::vector<T>& v, std::size_t max) {
+    if (v.size() > max) throw_beyond_bound(v.size(), max);
+    (*this)(v);
   }
 
  private:
@@ -126,6 +136,16 @@ class Decoder {
   void operator()(std::array<T, N>& a) {
     for (T& e : a) visit(*this, e);
   }
+  /// sequence<T, max>: the length is checked before any element is read.
+  template <class T>
+  void bounded(std::vector<T>& v, std::size_t max) {
+    const std::size_t at = pos_;
+    std::uint32_t n = 0;
+    (*this)(n);
+    if (n > max) throw_beyond_bound(n, max);
+    pos_ = at;
+    (*this)(v);
+  }
   /// A writer may pad the payload to a multiple of 4 (Fast DDS does): up to 3 bytes left over.
   void finish() const {
     if (b_.size() - pos_ > 3)
@@ -177,6 +197,13 @@ void visit(Ar& ar, Is<ImuSample> auto& m) {
   visit(ar, m.earth_R_sensor);
   ar(m.filter_flags); ar(m.has_gyro); ar(m.has_acc); ar(m.has_mag);
   visit(ar, m.gyro_rad_s); visit(ar, m.acc_m_s2); visit(ar, m.mag_uT);
+}
+
+// sequence<ImuSample, 32>: the bound is part of the type; neither side goes past it.
+template <class Ar>
+void visit(Ar& ar, Is<ImuHubSample> auto& m) {
+  ar(m.subject_id); ar(m.hub_id); ar(m.sequence_number); ar(m.publish_stamp_ns);
+  ar.bounded(m.samples, kMaxHubSamples);
 }
 
 template <class Ar>
@@ -295,6 +322,11 @@ constexpr Definition kImuSample{
     "twistmocap_msgs/Quaternion earth_r_sensor\n"
     "uint32 filter_flags\nbool has_gyro\nbool has_acc\nbool has_mag\n"
     "twistmocap_msgs/Vector3 gyro_rad_s\ntwistmocap_msgs/Vector3 acc_m_s2\ntwistmocap_msgs/Vector3 mag_ut\n"};
+constexpr Definition kImuHubSample{
+    "twistmocap_msgs/msg/ImuHubSample",
+    "# twistmocap/imu_hub: every sensor of one hub at one instant (idl/ImuHubSample.idl)\n"
+    "uint32 subject_id\nuint32 hub_id\nuint64 sequence_number\nint64 publish_stamp_ns\n"
+    "twistmocap_msgs/ImuSample[<=32] samples\n"};
 // IDL SegmentPose / JointState; JointAngles so that it is never taken for sensor_msgs/JointState.
 constexpr Definition kSegmentPose{"twistmocap_msgs/msg/SegmentPose",
                                   "twistmocap_msgs/Vector3 world_p_segment\ntwistmocap_msgs/Quaternion world_r_segment\n"
@@ -355,6 +387,7 @@ std::string full_text(const Definition& top, std::initializer_list<Definition> d
 template <class T>
 struct Type;
 template <> struct Type<ImuSample> { static constexpr const Definition& top = kImuSample; static std::string text() { return full_text(top, {kQuaternion, kVector3}); } };
+template <> struct Type<ImuHubSample> { static constexpr const Definition& top = kImuHubSample; static std::string text() { return full_text(top, {kImuSample, kQuaternion, kVector3}); } };
 template <> struct Type<Skeleton> { static constexpr const Definition& top = kSkeleton; static std::string text() { return full_text(top, {kSegmentPose, kJointAngles, kQuaternion, kVector3}); } };
 template <> struct Type<Calibration> { static constexpr const Definition& top = kCalibration; static std::string text() { return full_text(top, {kSegmentCalibration, kQuaternion}); } };
 template <> struct Type<Command> { static constexpr const Definition& top = kCommand; static std::string text() { return full_text(top, {}); } };
@@ -406,6 +439,7 @@ const std::string& schema_text() {
   template std::string_view schema_name<T>();                                     \
   template const std::string& schema_text<T>();
 TWISTMOCAP_CDR_TYPE(ImuSample)
+TWISTMOCAP_CDR_TYPE(ImuHubSample)
 TWISTMOCAP_CDR_TYPE(Skeleton)
 TWISTMOCAP_CDR_TYPE(Calibration)
 TWISTMOCAP_CDR_TYPE(Command)

@@ -9,6 +9,7 @@ std::string_view topic_name(Topic topic) {
     case Topic::Calibration: return "twistmocap/calibration";
     case Topic::Command: return "twistmocap/command";
     case Topic::Status: return "twistmocap/status";
+    case Topic::ImuHub: return "twistmocap/imu_hub";
     case Topic::Ros2Tf: return "rt/tf";
     case Topic::Ros2TfStatic: return "rt/tf_static";
     case Topic::Ros2JointStates: return "rt/joint_states";
@@ -26,6 +27,7 @@ std::string_view type_name(Topic topic) {
     case Topic::Calibration: return "twistmocap::msg::Calibration";
     case Topic::Command: return "twistmocap::msg::Command";
     case Topic::Status: return "twistmocap::msg::Status";
+    case Topic::ImuHub: return "twistmocap::msg::ImuHubSample";
     case Topic::Ros2Tf:
     case Topic::Ros2TfStatic: return "tf2_msgs::msg::dds_::TFMessage_";
     case Topic::Ros2JointStates: return "sensor_msgs::msg::dds_::JointState_";

@@ -47,6 +47,8 @@ struct ImuOptions {
   std::size_t wait_readers = 0;
   double wait_timeout_s = 10.0;
   bool quiet = false;
+  bool hub = false;
+  std::uint32_t hub_id = 1;
 };
 
 std::shared_ptr<const MotionSource> load_motion(const ImuOptions& o, const BodyModel& model) {
@@ -110,6 +112,8 @@ int run_imu(const ImuOptions& o) {
   if (o.epoch_ns >= 0) p.motion_epoch_ns = o.epoch_ns;
   p.wait_for_readers = o.wait_readers;
   p.wait_for_readers_timeout_s = o.wait_timeout_s;
+  p.hub = o.hub;
+  p.hub_id = o.hub_id;
   const auto mounts = make_mounts(*model, map, o.placement, o.seed, o.random_headings);
 
   const bus::BusOptions bo = to_bus_options(o.bus, "twistmocap_imu_" + std::to_string(o.subject));
@@ -127,20 +131,22 @@ int run_imu(const ImuOptions& o) {
     if (node.params().source == nodes::ImuSource::Quaternion) what = o.replay.empty() ? "true quaternions" : "recorded quaternions";
     else if (!o.replay.empty()) what = "recorded raw → " + filter;
     else what = fmt::format("raw {} Hz → {}, noise {}", static_cast<int>(o.raw_rate_hz), filter, noise_name);
+    const std::string sensors = o.hub ? fmt::format("{} sensor(s) as hub {} on twistmocap/imu_hub", n, o.hub_id)
+                                      : fmt::format("{} sensor(s)", n);
     if (o.replay.empty())
-      fmt::print("twistmocap imu: subject {}, {} sensor(s), {}, motion {} ({:.1f} s{}), {}\n", o.subject, n, what,
+      fmt::print("twistmocap imu: subject {}, {}, {}, motion {} ({:.1f} s{}), {}\n", o.subject, sensors, what,
                  o.motion, motion->duration_s(), o.loop ? ", looping" : "", describe(bo));
     else
-      fmt::print("twistmocap imu: subject {}, {} sensor(s), {} from {}{}, {}\n", o.subject, n, what, o.replay,
+      fmt::print("twistmocap imu: subject {}, {}, {} from {}{}, {}\n", o.subject, sensors, what, o.replay,
                  o.loop ? ", looping" : "", describe(bo));
     std::fflush(stdout);
   }
   node.run();
   const auto c = node.counters();
   if (!o.quiet)
-    fmt::print("twistmocap imu: {} samples published in {} ticks ({} late, {} write failures){}\n",
-               c.samples_published, c.ticks, c.late_ticks, c.write_failures,
-               signals.received() ? ", stopped by signal" : "");
+    fmt::print("twistmocap imu: {} samples published{} in {} ticks ({} late, {} write failures){}\n",
+               c.samples_published, o.hub ? fmt::format(" in {} hub samples", c.hub_samples_published) : "",
+               c.ticks, c.late_ticks, c.write_failures, signals.received() ? ", stopped by signal" : "");
   return 0;
 }
 
@@ -215,6 +221,15 @@ void register_imu(CLI::App& app, int& exit_code) {
   sub->add_option("--wait-timeout", o->wait_timeout_s, "Give up waiting for readers after this long and start [s]")
       ->check(CLI::PositiveNumber)
       ->needs(wait)
+      ->capture_default_str();
+  auto* hub = sub->add_flag("--hub", o->hub,
+                            "Act as a body-worn hub or phone app (Xsens Awinda station, a DOT app) that delivers all "
+                            "its sensors at once: one ImuHubSample per tick on twistmocap/imu_hub instead of one "
+                            "sample per sensor on twistmocap/imu (one write and one DDS message per tick; the "
+                            "fusion reads both topics)");
+  sub->add_option("--hub-id", o->hub_id, "With --hub: the hub's id (its key with --subject; one subject may wear "
+                                         "several hubs, e.g. with --only-sensors)")
+      ->needs(hub)
       ->capture_default_str();
   sub->add_flag("--quiet", o->quiet, "No start and end lines");
   add_bus_options(*sub, o->bus);

@@ -6,6 +6,7 @@
 #include "twistmocap/nodes/fusion_node.hpp"
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <stdexcept>
 
@@ -25,6 +26,7 @@ struct FusionNode::Impl {
   std::unique_ptr<bus::Writer<bus::Calibration>> calibration_writer;
   std::unique_ptr<bus::Writer<bus::Status>> status_writer;
   std::unique_ptr<bus::Reader<bus::ImuSample>> imu_reader;
+  std::unique_ptr<bus::Reader<bus::ImuHubSample>> hub_reader;
   std::unique_ptr<bus::Reader<bus::Command>> command_reader;
 
   // --- queues, filled on the middleware thread
@@ -34,6 +36,10 @@ struct FusionNode::Impl {
   std::vector<bus::Command> commands_in;
   std::vector<bus::ReaderEvent> events_in;
   bool stop = false;
+  /// Per hub instance (subject << 32 | hub): the sensors its last sample carried, for its
+  /// reader events. Under queue_mutex.
+  std::map<std::uint64_t, std::vector<std::uint32_t>> hub_sensors;
+  std::atomic<std::uint64_t> hub_received{0}, hub_rejected{0};
 
   // --- per subject, owned by the loop
   struct Subject {
@@ -137,6 +143,8 @@ struct FusionNode::Impl {
     counters.samples_ignored = samples_ignored;
     counters.skeleton_write_failures = write_failures;
     counters.queue_high_water = high_water;
+    counters.hub_samples_received = hub_received.load(std::memory_order_relaxed);
+    counters.hub_samples_rejected = hub_rejected.load(std::memory_order_relaxed);
     for (const auto& [id, s] : subjects) {
       auto& c = counters.subjects[id];
       c.samples = s.fusion.samples();
@@ -147,6 +155,54 @@ struct FusionNode::Impl {
       c.calibrated = s.fusion.calibration().has_value();
       c.state = to_message(s.fusion.state());
     }
+  }
+
+  /// Hub topic, middleware thread: every element into the per-sensor queue under one lock, so
+  /// that validation, counters and frame assembly are those of per-sensor samples. A malformed
+  /// hub sample is dropped whole and counted.
+  void enqueue_hub(const bus::ImuHubSample& h) {
+    hub_received.fetch_add(1, std::memory_order_relaxed);
+    const bool malformed = h.samples.size() > bus::kMaxHubSamples ||
+                           std::any_of(h.samples.begin(), h.samples.end(),
+                                       [&](const bus::ImuSample& m) { return m.subject_id != h.subject_id; });
+    if (malformed) {
+      hub_rejected.fetch_add(1, std::memory_order_relaxed);
+      return;
+    }
+    {
+      std::lock_guard lock(queue_mutex);
+      samples_in.insert(samples_in.end(), h.samples.begin(), h.samples.end());
+      auto& sensors = hub_sensors[hub_key(h.subject_id, h.hub_id)];
+      const bool same = sensors.size() == h.samples.size() &&
+                        std::equal(sensors.begin(), sensors.end(), h.samples.begin(),
+                                   [](std::uint32_t id, const bus::ImuSample& m) { return id == m.sensor_id; });
+      if (!same) {
+        sensors.clear();
+        for (const auto& m : h.samples) sensors.push_back(m.sensor_id);
+      }
+    }
+    queue_cv.notify_one();
+  }
+
+  /// A hub instance's deadline miss / disposal / lost writer is one per-sensor event for each
+  /// sensor of its last sample (key.sensor_id carries the hub id on this topic).
+  void enqueue_hub_event(const bus::ReaderEvent& e) {
+    using K = bus::ReaderEventKind;
+    if (e.kind != K::DeadlineMissed && e.kind != K::InstanceNoWriters && e.kind != K::InstanceDisposed) return;
+    {
+      std::lock_guard lock(queue_mutex);
+      const auto it = hub_sensors.find(hub_key(e.key.subject_id, e.key.sensor_id));
+      if (it == hub_sensors.end()) return;
+      for (std::uint32_t sensor : it->second) {
+        bus::ReaderEvent per_sensor = e;
+        per_sensor.key.sensor_id = sensor;
+        events_in.push_back(per_sensor);
+      }
+    }
+    queue_cv.notify_one();
+  }
+  static std::uint64_t hub_key(std::uint32_t subject, std::uint32_t hub) {
+    return (static_cast<std::uint64_t>(subject) << 32) | hub;
   }
 
   void enqueue(auto& queue, const auto& item) {
@@ -219,6 +275,11 @@ FusionNode::FusionNode(bus::Participant& participant, BodyModel model, SensorMap
   imu.on_sample = [&I](const bus::ImuSample& m) { I.enqueue(I.samples_in, m); };
   imu.on_event = [&I](const bus::ReaderEvent& e) { I.enqueue(I.events_in, e); };
   I.imu_reader = participant.make_reader<bus::ImuSample>(imu);
+  bus::ReaderOptions<bus::ImuHubSample> hub;
+  hub.topic_name = params_.imu_hub_topic;
+  hub.on_sample = [&I](const bus::ImuHubSample& h) { I.enqueue_hub(h); };
+  hub.on_event = [&I](const bus::ReaderEvent& e) { I.enqueue_hub_event(e); };
+  I.hub_reader = participant.make_reader<bus::ImuHubSample>(hub);
   bus::ReaderOptions<bus::Command> cmd;
   cmd.topic_name = params_.command_topic;
   cmd.on_sample = [&I](const bus::Command& c) { I.enqueue(I.commands_in, c); };
@@ -230,6 +291,7 @@ FusionNode::~FusionNode() {
   join();
   // Readers first: no callback may run into a node being destroyed.
   impl_->command_reader.reset();
+  impl_->hub_reader.reset();
   impl_->imu_reader.reset();
 }
 

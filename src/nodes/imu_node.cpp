@@ -1,5 +1,6 @@
 // The IMU node's loop: one tick per period on the wire clock; the source fills each sensor's
-// sample, the node stamps, numbers and writes it.
+// sample, the node stamps, numbers and writes it — or, in hub mode, gathers them into one
+// ImuHubSample and writes that.
 
 #include "twistmocap/nodes/imu_node.hpp"
 
@@ -29,7 +30,9 @@ bool contains(const std::vector<SensorMount>& mounts, SensorId id) {
 }  // namespace
 
 struct ImuNode::Impl {
-  std::unique_ptr<bus::Writer<bus::ImuSample>> writer;
+  std::unique_ptr<bus::Writer<bus::ImuSample>> writer;         // per-sensor mode
+  std::unique_ptr<bus::Writer<bus::ImuHubSample>> hub_writer;  // hub mode
+  bus::ImuHubSample hub;                                       // hub mode: reused per tick
   std::vector<bool> active;          // per sensor: published by this node
   std::vector<std::uint64_t> seq;    // per sensor
   std::vector<bus::ImuSample> last;  // per sensor: what the source reported for this tick
@@ -65,8 +68,20 @@ ImuNode::ImuNode(bus::Participant& participant, std::unique_ptr<ImuSampleSource>
   impl_->seq.assign(mounts.size(), 0);
   impl_->last.resize(mounts.size());
   bus::WriterOptions wo;
-  wo.topic_name = params_.topic_name;
-  impl_->writer = participant.make_writer<bus::ImuSample>(wo);
+  if (params_.hub) {
+    const auto n = static_cast<std::size_t>(std::count(impl_->active.begin(), impl_->active.end(), true));
+    if (n > bus::kMaxHubSamples)
+      throw std::invalid_argument("imu node: a hub carries at most " + std::to_string(bus::kMaxHubSamples) +
+                                  " sensors, not " + std::to_string(n));
+    impl_->hub.subject_id = params_.subject_id;
+    impl_->hub.hub_id = params_.hub_id;
+    impl_->hub.samples.reserve(n);
+    wo.topic_name = params_.hub_topic;
+    impl_->hub_writer = participant.make_writer<bus::ImuHubSample>(wo);
+  } else {
+    wo.topic_name = params_.topic_name;
+    impl_->writer = participant.make_writer<bus::ImuSample>(wo);
+  }
 }
 
 ImuNode::ImuNode(bus::Participant& participant, std::shared_ptr<const BodyModel> model,
@@ -123,7 +138,8 @@ void ImuNode::run() {
                        std::chrono::duration_cast<std::chrono::steady_clock::duration>(
                            std::chrono::duration<double>(params_.wait_for_readers_timeout_s));
     while (!stop_ && std::chrono::steady_clock::now() < until &&
-           !I.writer->wait_for_matched(params_.wait_for_readers, std::chrono::milliseconds(100))) {
+           !(I.hub_writer ? I.hub_writer->wait_for_matched(params_.wait_for_readers, std::chrono::milliseconds(100))
+                          : I.writer->wait_for_matched(params_.wait_for_readers, std::chrono::milliseconds(100)))) {
     }
   }
   // First tick on the grid, ≥ 1 ms ahead so that its wait is a real wait.
@@ -151,7 +167,9 @@ void ImuNode::run() {
       if (!source_->next_tick(I.last)) break;
     }
     const bool late = clock_() > tick + period_ns_;
-    std::uint64_t published = 0, failures = 0;
+    std::uint64_t published = 0, failures = 0, hubs = 0;
+    if (I.hub_writer) I.hub.samples.clear();
+    const std::int64_t hub_stamp = clock_();
     for (std::size_t i = 0; i < mounts.size(); ++i) {
       if (!I.active[i]) continue;
       if (params_.stop_sensor && mounts[i].sensor == *params_.stop_sensor && elapsed_s >= params_.stop_at_s - 1e-9)
@@ -161,22 +179,41 @@ void ImuNode::run() {
       s.sensor_id = mounts[i].sensor;
       s.sequence_number = I.seq[i]++;
       s.sensor_stamp_ns = tick;
+      if (I.hub_writer) {
+        s.publish_stamp_ns = hub_stamp;
+        I.hub.samples.push_back(s);
+        continue;
+      }
       s.publish_stamp_ns = clock_();
       if (I.writer->write(s)) ++published;
       else ++failures;
+    }
+    if (I.hub_writer && !I.hub.samples.empty()) {
+      I.hub.publish_stamp_ns = hub_stamp;
+      if (I.hub_writer->write(I.hub)) {
+        ++hubs;
+        published += I.hub.samples.size();
+      } else {
+        ++failures;
+      }
+      ++I.hub.sequence_number;
     }
     {
       std::lock_guard lock(I.counters_mutex);
       I.counters.ticks++;
       I.counters.samples_published += published;
+      I.counters.hub_samples_published += hubs;
       I.counters.write_failures += failures;
       I.counters.late_ticks += late;
     }
     tick += period_ns_;
   }
-  if (params_.unregister_at_end)
-    for (std::size_t i = 0; i < mounts.size(); ++i)
-      if (I.active[i]) I.writer->unregister({params_.subject_id, mounts[i].sensor});
+  if (params_.unregister_at_end) {
+    if (I.hub_writer) I.hub_writer->unregister({params_.subject_id, params_.hub_id});
+    else
+      for (std::size_t i = 0; i < mounts.size(); ++i)
+        if (I.active[i]) I.writer->unregister({params_.subject_id, mounts[i].sensor});
+  }
   finished_ = true;
 }
 

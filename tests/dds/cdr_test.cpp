@@ -21,7 +21,7 @@ using test::sample_values;
 
 template <class T>
 class CdrRoundTrip : public ::testing::Test {};
-using CdrTypes = ::testing::Types<ImuSample, Skeleton, Calibration, Command, Status, ros2::TFMessage,
+using CdrTypes = ::testing::Types<ImuSample, ImuHubSample, Skeleton, Calibration, Command, Status, ros2::TFMessage,
                                   ros2::JointState, ros2::String, ros2::Imu>;
 TYPED_TEST_SUITE(CdrRoundTrip, CdrTypes);
 
@@ -114,6 +114,67 @@ TEST(Cdr, ImuSampleLaidOutAsTheIdlSays) {
   }
   EXPECT_EQ(cdr::encode(s), e.b);
   EXPECT_EQ(e.b.size(), 148u);
+}
+
+// The hub's elements are ImuSamples aligned from where they fall: the first starts at 28 (after
+// the sequence length) and pads 4 bytes before its uint64, every later one starts 8-aligned.
+TEST(Cdr, ImuHubSampleLaidOutAsTheIdlSays) {
+  const ImuHubSample h = test::make_imu_hub_sample(3, 2);
+  Bytes e;
+  e.put(h.subject_id, 0);
+  e.put(h.hub_id, 4);
+  e.put(h.sequence_number, 8);
+  e.put(h.publish_stamp_ns, 16);
+  e.put<std::uint32_t>(2, 24);
+  const std::size_t starts[] = {28, 176};
+  for (std::size_t k = 0; k < 2; ++k) {
+    const ImuSample& s = h.samples[k];
+    const std::size_t a = starts[k];
+    const std::size_t b = k == 0 ? 40 : 184;  // the element's first 8-aligned field
+    e.put(s.subject_id, a);
+    e.put(s.sensor_id, a + 4);
+    e.put(s.sequence_number, b);
+    e.put(s.sensor_stamp_ns, b + 8);
+    e.put(s.publish_stamp_ns, b + 16);
+    e.put(s.earth_R_sensor.w, b + 24);
+    e.put(s.earth_R_sensor.x, b + 32);
+    e.put(s.earth_R_sensor.y, b + 40);
+    e.put(s.earth_R_sensor.z, b + 48);
+    e.put(s.filter_flags, b + 56);
+    e.put<std::uint8_t>(s.has_gyro, b + 60);
+    e.put<std::uint8_t>(s.has_acc, b + 61);
+    e.put<std::uint8_t>(s.has_mag, b + 62);
+    const Vector3* v[] = {&s.gyro_rad_s, &s.acc_m_s2, &s.mag_uT};
+    for (std::size_t i = 0; i < 3; ++i) {
+      e.put(v[i]->x, b + 64 + 24 * i);
+      e.put(v[i]->y, b + 72 + 24 * i);
+      e.put(v[i]->z, b + 80 + 24 * i);
+    }
+  }
+  EXPECT_EQ(cdr::encode(h), e.b);
+  EXPECT_EQ(e.b.size(), 4u + 176 + 144);
+}
+
+// sequence<ImuSample, 32>: 32 elements are fine, 33 have no wire form and are not decoded either.
+TEST(Cdr, ImuHubSampleBeyondItsBoundIsABusError) {
+  ImuHubSample h = test::make_imu_hub_sample(1, kMaxHubSamples);
+  EXPECT_EQ(cdr::decode<ImuHubSample>(cdr::encode(h)), h);
+  const auto at_bound = cdr::encode(h);
+  h.samples.push_back(h.samples.back());
+  EXPECT_THROW(cdr::encode(h), BusError);
+  // The same bytes with one element more and the count raised: refused at the count.
+  auto over = at_bound;
+  const auto one = cdr::encode(test::make_imu_hub_sample(1, 1));
+  const std::size_t element_bytes = 144;
+  over.insert(over.end(), one.end() - static_cast<std::ptrdiff_t>(element_bytes), one.end());
+  const std::uint32_t n = kMaxHubSamples + 1;
+  std::memcpy(over.data() + 4 + 24, &n, 4);
+  try {
+    cdr::decode<ImuHubSample>(over);
+    ADD_FAILURE() << "33 elements decoded";
+  } catch (const BusError& e) {
+    EXPECT_NE(std::string(e.what()).find("beyond its bound 32"), std::string::npos) << e.what();
+  }
 }
 
 TEST(Cdr, RosTransformQuaternionIsXyzwAndStringsCountTheirNul) {
@@ -264,6 +325,7 @@ TEST(CdrSchema, EveryTypeIsDefinedAndTheFieldsAreTheIdls) {
   expect_complete<ImuSample>({"subject_id", "sensor_id", "sequence_number", "sensor_stamp_ns", "publish_stamp_ns",
                               "earth_r_sensor", "filter_flags", "has_gyro", "has_acc", "has_mag", "gyro_rad_s",
                               "acc_m_s2", "mag_ut"});
+  expect_complete<ImuHubSample>({"subject_id", "hub_id", "sequence_number", "publish_stamp_ns", "samples"});
   expect_complete<Skeleton>({"subject_id", "source_id", "frame_sequence", "frame_stamp_ns", "oldest_sensor_stamp_ns",
                              "newest_sensor_stamp_ns", "first_sample_publish_stamp_ns", "fusion_publish_stamp_ns",
                              "fusion_state", "calibrated", "segments", "joints"});
@@ -282,6 +344,9 @@ TEST(CdrSchema, EveryTypeIsDefinedAndTheFieldsAreTheIdls) {
 TEST(CdrSchema, NamesAndFixedArrays) {
   EXPECT_EQ(cdr::schema_name<ImuSample>(), "twistmocap_msgs/msg/ImuSample");
   EXPECT_EQ(cdr::schema_name<Status>(), "twistmocap_msgs/msg/Status");
+  EXPECT_EQ(cdr::schema_name<ImuHubSample>(), "twistmocap_msgs/msg/ImuHubSample");
+  EXPECT_NE(cdr::schema_text<ImuHubSample>().find("twistmocap_msgs/ImuSample[<=32] samples\n"), std::string::npos);
+  EXPECT_NE(cdr::schema_text<ImuHubSample>().find("\nMSG: twistmocap_msgs/ImuSample\n"), std::string::npos);
   EXPECT_EQ(cdr::schema_name<ros2::TFMessage>(), "tf2_msgs/msg/TFMessage");
   EXPECT_EQ(cdr::schema_name<ros2::JointState>(), "sensor_msgs/msg/JointState");
   EXPECT_EQ(cdr::schema_name<ros2::String>(), "std_msgs/msg/String");

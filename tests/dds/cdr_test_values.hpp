@@ -35,6 +35,23 @@ inline ImuSample make_imu_sample(int seed, std::uint32_t sensor = 3, std::uint64
   return s;
 }
 
+/// A hub of `sensors` elements (15: a full body), each a distinct make_imu_sample of the hub's
+/// subject and publish stamp (as the bus requires), sensor ids 1, 2, …
+inline ImuHubSample make_imu_hub_sample(int seed, std::size_t sensors = 15) {
+  ImuHubSample h;
+  h.subject_id = 60u + static_cast<std::uint32_t>(seed);
+  h.hub_id = 0xA0u + static_cast<std::uint32_t>(seed);
+  h.sequence_number = 9'876'543'210ull + static_cast<std::uint64_t>(seed);
+  h.publish_stamp_ns = 1'765'000'000'123'456'789ll + seed;
+  for (std::size_t i = 0; i < sensors; ++i) {
+    ImuSample s = make_imu_sample(seed * 100 + static_cast<int>(i), static_cast<std::uint32_t>(i + 1), 1000 + i);
+    s.subject_id = h.subject_id;
+    s.publish_stamp_ns = h.publish_stamp_ns;
+    h.samples.push_back(s);
+  }
+  return h;
+}
+
 inline Skeleton make_skeleton(int seed, std::uint64_t frame = 77) {
   Skeleton m;
   m.subject_id = 20u + static_cast<std::uint32_t>(seed);
@@ -167,6 +184,7 @@ inline ros2::Imu make_imu(int seed) {
 template <class T>
 T make(int seed);
 template <> inline ImuSample make<ImuSample>(int seed) { return make_imu_sample(seed); }
+template <> inline ImuHubSample make<ImuHubSample>(int seed) { return make_imu_hub_sample(seed); }
 template <> inline Skeleton make<Skeleton>(int seed) { return make_skeleton(seed); }
 template <> inline Calibration make<Calibration>(int seed) { return make_calibration(seed); }
 template <> inline Command make<Command>(int seed) { return make_command(seed); }

@@ -151,11 +151,13 @@ class FakeParticipant final : public bus::Participant {
 
  protected:
   std::unique_ptr<bus::Writer<bus::ImuSample>> create_writer(const bus::WriterOptions& o, bus::TypeTag<bus::ImuSample>) override { return writer<bus::ImuSample>(o); }
+  std::unique_ptr<bus::Writer<bus::ImuHubSample>> create_writer(const bus::WriterOptions& o, bus::TypeTag<bus::ImuHubSample>) override { return writer<bus::ImuHubSample>(o); }
   std::unique_ptr<bus::Writer<bus::Skeleton>> create_writer(const bus::WriterOptions& o, bus::TypeTag<bus::Skeleton>) override { return writer<bus::Skeleton>(o); }
   std::unique_ptr<bus::Writer<bus::Calibration>> create_writer(const bus::WriterOptions& o, bus::TypeTag<bus::Calibration>) override { return writer<bus::Calibration>(o); }
   std::unique_ptr<bus::Writer<bus::Command>> create_writer(const bus::WriterOptions& o, bus::TypeTag<bus::Command>) override { return writer<bus::Command>(o); }
   std::unique_ptr<bus::Writer<bus::Status>> create_writer(const bus::WriterOptions& o, bus::TypeTag<bus::Status>) override { return writer<bus::Status>(o); }
   std::unique_ptr<bus::Reader<bus::ImuSample>> create_reader(const bus::ReaderOptions<bus::ImuSample>& o, bus::TypeTag<bus::ImuSample>) override { return reader(o); }
+  std::unique_ptr<bus::Reader<bus::ImuHubSample>> create_reader(const bus::ReaderOptions<bus::ImuHubSample>& o, bus::TypeTag<bus::ImuHubSample>) override { return reader(o); }
   std::unique_ptr<bus::Reader<bus::Skeleton>> create_reader(const bus::ReaderOptions<bus::Skeleton>& o, bus::TypeTag<bus::Skeleton>) override { return reader(o); }
   std::unique_ptr<bus::Reader<bus::Calibration>> create_reader(const bus::ReaderOptions<bus::Calibration>& o, bus::TypeTag<bus::Calibration>) override { return reader(o); }
   std::unique_ptr<bus::Reader<bus::Command>> create_reader(const bus::ReaderOptions<bus::Command>& o, bus::TypeTag<bus::Command>) override { return reader(o); }
@@ -181,7 +183,8 @@ class FakeParticipant final : public bus::Participant {
              std::map<std::string, Channel<bus::Calibration>>, std::map<std::string, Channel<bus::Command>>,
              std::map<std::string, Channel<bus::Status>>, std::map<std::string, Channel<bus::ros2::TFMessage>>,
              std::map<std::string, Channel<bus::ros2::JointState>>, std::map<std::string, Channel<bus::ros2::String>>,
-             std::map<std::string, Channel<bus::ros2::Imu>>>
+             std::map<std::string, Channel<bus::ros2::Imu>>,
+             std::map<std::string, Channel<bus::ImuHubSample>>>
       channels_;
 };
 

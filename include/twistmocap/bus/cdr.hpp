@@ -22,7 +22,7 @@
 
 namespace twistmocap::bus::cdr {
 
-/// Defined for ImuSample, Skeleton, Calibration, Command, Status and ros2::TFMessage,
+/// Defined for ImuSample, ImuHubSample, Skeleton, Calibration, Command, Status and ros2::TFMessage,
 /// ros2::JointState, ros2::String, ros2::Imu.
 template <class T>
 std::vector<std::byte> encode(const T& message);
@@ -31,11 +31,13 @@ template <class T>
 void encode_into(const T& message, std::vector<std::byte>& out);
 
 /// Throws BusError (bus/error.hpp) on a short buffer, an unknown encapsulation (only CDR_LE and
-/// CDR_BE plain), a string or sequence length beyond the buffer, or an enum value out of range.
+/// CDR_BE plain), a string or sequence length beyond the buffer, a hub sample of more than
+/// kMaxHubSamples elements, or an enum value out of range. encode throws BusError for such a hub
+/// sample too (it has no wire form).
 template <class T>
 T decode(std::span<const std::byte> bytes);
 
-/// "twistmocap_msgs/msg/ImuSample", …, "tf2_msgs/msg/TFMessage", "sensor_msgs/msg/JointState",
+/// "twistmocap_msgs/msg/ImuSample", "twistmocap_msgs/msg/ImuHubSample", …, "tf2_msgs/msg/TFMessage", "sensor_msgs/msg/JointState",
 /// "std_msgs/msg/String", "sensor_msgs/msg/Imu".
 template <class T>
 std::string_view schema_name();

@@ -18,7 +18,8 @@
 
 namespace twistmocap::bus {
 
-/// Instance identity on every topic: sensor_id is 0 on the subject-keyed topics.
+/// Instance identity on every topic: sensor_id is 0 on the subject-keyed topics, and the hub_id
+/// on twistmocap/imu_hub (its instances are (subject, hub)).
 struct InstanceKey {
   std::uint32_t subject_id = 0;
   std::uint32_t sensor_id = 0;

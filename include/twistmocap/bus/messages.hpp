@@ -8,6 +8,7 @@
 #include <array>
 #include <cstddef>
 #include <cstdint>
+#include <vector>
 
 namespace twistmocap::bus {
 
@@ -53,6 +54,25 @@ struct ImuSample {
   Vector3 acc_m_s2;    ///< raw specific force, sensor frame
   Vector3 mag_uT;      ///< raw magnetic field, sensor frame, microtesla
   friend bool operator==(const ImuSample&, const ImuSample&) = default;
+};
+
+// ---------------------------------------------------------------------------------------
+// twistmocap/imu_hub — every sensor of one hub at one instant, in one write.
+
+/// The wire bound of ImuHubSample::samples (sequence<ImuSample, 32> in idl/ImuHubSample.idl):
+/// a longer hub sample is not written (Writer::write returns false) and a reader rejects it.
+inline constexpr std::size_t kMaxHubSamples = 32;
+
+/// A hub (an Xsens Awinda station, a phone app) that delivers all of a subject's sensors at
+/// once publishes this instead of one ImuSample per sensor: one write, one DDS sample, one
+/// wake-up of the reader. The fusion treats each element exactly as a twistmocap/imu sample.
+struct ImuHubSample {
+  std::uint32_t subject_id = 0;  ///< key; every element's subject_id equals it
+  std::uint32_t hub_id = 0;      ///< key: which hub of the subject (one subject may wear several)
+  std::uint64_t sequence_number = 0;  ///< per hub, +1 per hub sample
+  std::int64_t publish_stamp_ns = 0;  ///< publisher's wall clock at write; each element's equals it
+  std::vector<ImuSample> samples;     ///< at most kMaxHubSamples, one per sensor
+  friend bool operator==(const ImuHubSample&, const ImuHubSample&) = default;
 };
 
 // ---------------------------------------------------------------------------------------

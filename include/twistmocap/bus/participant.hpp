@@ -36,7 +36,7 @@ class Participant {
   virtual int domain_id() const = 0;
   virtual const std::string& name() const = 0;
 
-  /// T is one of ImuSample, Skeleton, Calibration, Command, Status, or a ROS 2 type
+  /// T is one of ImuSample, ImuHubSample, Skeleton, Calibration, Command, Status, or a ROS 2 type
   /// (ros2::TFMessage, ros2::JointState, ros2::String, ros2::Imu). Throws BusError.
   template <class T>
   std::unique_ptr<Writer<T>> make_writer(const WriterOptions& options = {}) {
@@ -49,11 +49,14 @@ class Participant {
 
  protected:
   virtual std::unique_ptr<Writer<ImuSample>> create_writer(const WriterOptions&, TypeTag<ImuSample>) = 0;
+  virtual std::unique_ptr<Writer<ImuHubSample>> create_writer(const WriterOptions&, TypeTag<ImuHubSample>) = 0;
   virtual std::unique_ptr<Writer<Skeleton>> create_writer(const WriterOptions&, TypeTag<Skeleton>) = 0;
   virtual std::unique_ptr<Writer<Calibration>> create_writer(const WriterOptions&, TypeTag<Calibration>) = 0;
   virtual std::unique_ptr<Writer<Command>> create_writer(const WriterOptions&, TypeTag<Command>) = 0;
   virtual std::unique_ptr<Writer<Status>> create_writer(const WriterOptions&, TypeTag<Status>) = 0;
   virtual std::unique_ptr<Reader<ImuSample>> create_reader(const ReaderOptions<ImuSample>&, TypeTag<ImuSample>) = 0;
+  virtual std::unique_ptr<Reader<ImuHubSample>> create_reader(const ReaderOptions<ImuHubSample>&,
+                                                              TypeTag<ImuHubSample>) = 0;
   virtual std::unique_ptr<Reader<Skeleton>> create_reader(const ReaderOptions<Skeleton>&, TypeTag<Skeleton>) = 0;
   virtual std::unique_ptr<Reader<Calibration>> create_reader(const ReaderOptions<Calibration>&, TypeTag<Calibration>) = 0;
   virtual std::unique_ptr<Reader<Command>> create_reader(const ReaderOptions<Command>&, TypeTag<Command>) = 0;

@@ -14,11 +14,11 @@ namespace twistmocap::bus {
 /// namespace); the ROS nodes put the namespaced ones (joint_states, robot_description,
 /// imu/data) under their namespace through the endpoint options.
 enum class Topic : std::uint8_t {
-  Imu, Skeleton, Calibration, Command, Status,
+  Imu, Skeleton, Calibration, Command, Status, ImuHub,
   Ros2Tf, Ros2TfStatic, Ros2JointStates, Ros2RobotDescription, Ros2Imu,
 };
 
-/// "twistmocap/imu", "twistmocap/skeleton", …, "rt/tf", "rt/tf_static", "rt/joint_states",
+/// "twistmocap/imu", "twistmocap/skeleton", …, "twistmocap/imu_hub", "rt/tf", "rt/tf_static", "rt/joint_states",
 /// "rt/robot_description", "rt/imu/data".
 std::string_view topic_name(Topic topic);
 /// The DDS type name both vendors use on the wire, e.g. "twistmocap::msg::ImuSample",
@@ -38,6 +38,14 @@ struct TopicTraits;
 template <>
 struct TopicTraits<ImuSample> {
   static constexpr Topic topic = Topic::Imu;
+  static constexpr QosProfile writer_qos = QosProfile::ImuStream;
+  static constexpr QosProfile reader_qos = QosProfile::ImuStream;
+};
+// A hub's samples are IMU samples: same stream QoS (a late one is worthless, deadline = 2
+// periods per hub instance, liveliness), so the fusion notices a silent hub as it does a sensor.
+template <>
+struct TopicTraits<ImuHubSample> {
+  static constexpr Topic topic = Topic::ImuHub;
   static constexpr QosProfile writer_qos = QosProfile::ImuStream;
   static constexpr QosProfile reader_qos = QosProfile::ImuStream;
 };

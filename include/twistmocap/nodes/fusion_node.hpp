@@ -1,6 +1,8 @@
 #pragma once
 // The fusion participant (DESIGN §1): subscribes ImuSample of any number of subjects (a subject
-// appears with its first sample of a mapped sensor), assembles frames per subject
+// appears with its first sample of a mapped sensor) — per sensor on twistmocap/imu and, from
+// body-worn hubs, batched on twistmocap/imu_hub (each element is taken as a per-sensor sample;
+// a hub's missed deadline / lost writer counts for every sensor its last sample carried), assembles frames per subject
 // (FrameAssembler: slerp to the frame time, bounded wait, stale/missing flags, bad-sample
 // verdicts), calibrates (automatically from the first still N-pose → T-pose, or on Command),
 // solves each frame (FrameSolver: PoE kinematics, ISB and inter-segment angles) and publishes
@@ -47,6 +49,7 @@ struct FusionNodeParams {
   std::vector<std::uint32_t> subjects;
   /// Topic names (empty: the standard ones; tests use unique names).
   std::string imu_topic, skeleton_topic, calibration_topic, command_topic, status_topic;
+  std::string imu_hub_topic;  ///< empty: twistmocap/imu_hub
   /// Called on the fusion's loop thread after each Skeleton / Calibration written (e.g. the
   /// ROS 2 bridge in the same process: no extra DDS hop). Must not block.
   std::function<void(const bus::Skeleton&)> on_skeleton;
@@ -65,7 +68,11 @@ struct FusionSubjectCounters {
 };
 
 struct FusionCounters {
-  std::uint64_t samples_received = 0;   ///< all ImuSamples taken from the queue
+  std::uint64_t samples_received = 0;   ///< all ImuSamples taken from the queue (hub elements included)
+  std::uint64_t hub_samples_received = 0;  ///< ImuHubSamples received, malformed ones included
+  /// ImuHubSamples dropped whole: more than bus::kMaxHubSamples elements, or an element of
+  /// another subject than the hub's (none of their elements reaches the subjects)
+  std::uint64_t hub_samples_rejected = 0;
   std::uint64_t samples_ignored = 0;    ///< subject not fused, or an unknown sensor of a not-yet-seen subject
   std::uint64_t skeleton_write_failures = 0;
   std::uint64_t queue_high_water = 0;   ///< most samples waiting at once

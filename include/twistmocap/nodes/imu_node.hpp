@@ -11,6 +11,11 @@
 // one subject, each publishing a subset of the sensors (only_sensors); give them the same
 // motion_epoch_ns so that their halves of the body move together.
 //
+// Hub mode (params.hub): the node plays a body-worn hub or a phone app that delivers all of
+// its sensors at once — one ImuHubSample per tick on twistmocap/imu_hub with every sensor it
+// publishes, instead of one ImuSample write per sensor. Element fields are as in per-sensor
+// mode; the elements' publish stamp is the hub's.
+//
 // Threading: run() publishes on the caller's thread until the motion (or duration) ends or
 // stop() is called; start() runs it on an owned thread. stop() is thread-safe.
 
@@ -68,13 +73,20 @@ struct ImuNodeParams {
   std::size_t wait_for_readers = 0;
   double wait_for_readers_timeout_s = 10.0;
   std::string topic_name;  ///< empty: twistmocap/imu (tests use unique names)
+  /// Publish one ImuHubSample per tick (all this node's sensors, key (subject_id, hub_id)) on
+  /// hub_topic instead of one ImuSample per sensor on topic_name. A stopped sensor
+  /// (stop_sensor) is left out of the hub's samples; the hub keeps publishing.
+  bool hub = false;
+  std::uint32_t hub_id = 1;
+  std::string hub_topic;   ///< empty: twistmocap/imu_hub
 };
 
 /// Per sensor: what was published so far.
 struct ImuNodeCounters {
   std::uint64_t ticks = 0;             ///< 40 Hz periods processed
-  std::uint64_t samples_published = 0; ///< ImuSample writes (all sensors)
-  std::uint64_t write_failures = 0;
+  std::uint64_t samples_published = 0; ///< sensor samples written (all sensors; in hub mode those the hub samples carried)
+  std::uint64_t hub_samples_published = 0; ///< hub mode: ImuHubSample writes
+  std::uint64_t write_failures = 0;    ///< failed writes (hub mode: of hub samples)
   std::uint64_t late_ticks = 0;        ///< ticks that started more than one period late
 };
 
@@ -82,7 +94,7 @@ class ImuNode {
  public:
   /// Publishes what `source` reports. Of params, the source's own fields (source, rates,
   /// filter, noise, seed) are not used. Throws std::invalid_argument for bad params (unknown
-  /// only_sensors / stop_sensor id, duration ≤ 0) and BusError when the writer cannot be made.
+  /// only_sensors / stop_sensor id, duration ≤ 0, a hub of more than bus::kMaxHubSamples sensors) and BusError when the writer cannot be made.
   ImuNode(bus::Participant& participant, std::unique_ptr<ImuSampleSource> source, ImuNodeParams params,
           Clock clock = realtime_ns);
   /// A SimulatedImuSource from params. model and motion are shared (the motion must be

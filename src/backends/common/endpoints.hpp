@@ -17,6 +17,7 @@
 #include <cstdint>
 #include <memory>
 #include <string>
+#include <type_traits>
 #include <vector>
 
 #include "backends/common/endpoint_state.hpp"
@@ -76,7 +77,13 @@ class Writer final : public bus::Writer<Bus> {
   Writer(std::shared_ptr<Core> core, const bus::WriterOptions& o)
       : setup_(writer_setup<Bus>(o)), vendor_(std::move(core), setup_, match_) {}
 
-  bool write(const Bus& sample) override { return vendor_.write(sample); }
+  bool write(const Bus& sample) override {
+    // The wire bound, refused here alike for both vendors (Fast DDS would throw inside its
+    // serializer, a Cyclone C struct would be built past its scratch).
+    if constexpr (std::is_same_v<Bus, bus::ImuHubSample>)
+      if (sample.samples.size() > bus::kMaxHubSamples) return false;
+    return vendor_.write(sample);
+  }
   // A keyless (ROS 2) topic has no instance to dispose or unregister.
   bool dispose(const bus::InstanceKey& key) override {
     if constexpr (kHasKey<Bus>) return vendor_.dispose(keyed<Bus>(key));

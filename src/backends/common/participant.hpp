@@ -34,6 +34,7 @@ class Participant final : public bus::Participant {
     return std::make_unique<Reader<bus::T, VendorReader<bus::T>>>(core_, o);                             \
   }
   TWISTMOCAP_ENDPOINTS(ImuSample)
+  TWISTMOCAP_ENDPOINTS(ImuHubSample)
   TWISTMOCAP_ENDPOINTS(Skeleton)
   TWISTMOCAP_ENDPOINTS(Calibration)
   TWISTMOCAP_ENDPOINTS(Command)

@@ -6,6 +6,7 @@ find_package(CycloneDDS REQUIRED)
 # INTERFACE target carrying the .c files; the static library compiles them once, as C.
 idlc_generate(TARGET twistmocap_idl_cyclone_generated
   FILES ${PROJECT_SOURCE_DIR}/idl/Common.idl ${PROJECT_SOURCE_DIR}/idl/ImuSample.idl
+        ${PROJECT_SOURCE_DIR}/idl/ImuHubSample.idl
         ${PROJECT_SOURCE_DIR}/idl/Skeleton.idl ${PROJECT_SOURCE_DIR}/idl/Calibration.idl
         ${PROJECT_SOURCE_DIR}/idl/Command.idl ${PROJECT_SOURCE_DIR}/idl/Status.idl
   INCLUDES ${PROJECT_SOURCE_DIR}/idl)

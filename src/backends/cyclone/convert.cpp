@@ -1,14 +1,17 @@
 #include "backends/cyclone/convert.hpp"
 
+#include <algorithm>
 #include <array>
 #include <cstdint>
 
 #include "Calibration.h"
 #include "Command.h"
 #include "Common.h"
+#include "ImuHubSample.h"
 #include "ImuSample.h"
 #include "Skeleton.h"
 #include "Status.h"
+#include "backends/cyclone/convert_ros2.hpp"
 
 // idlc types are plain C structs with the same field names.
 #define TO(f) out.f = in.f
@@ -85,6 +88,20 @@ void from_wire(const twistmocap_msg_ImuSample& in, bus::ImuSample& out) {
   FROM(subject_id); FROM(sensor_id); FROM(sequence_number); FROM(sensor_stamp_ns);
   FROM(publish_stamp_ns); FROM_NESTED(earth_R_sensor); FROM(filter_flags); FROM(has_gyro);
   FROM(has_acc); FROM(has_mag); FROM_NESTED(gyro_rad_s); FROM_NESTED(acc_m_s2); FROM_NESTED(mag_uT);
+}
+
+void to_wire(const bus::ImuHubSample& in, twistmocap_msg_ImuHubSample& out, WriteScratch& scratch) {
+  TO(subject_id); TO(hub_id); TO(sequence_number); TO(publish_stamp_ns);
+  const std::size_t n = std::min(in.samples.size(), scratch.hub_samples.size());
+  for (std::size_t i = 0; i < n; ++i) to_wire(in.samples[i], scratch.hub_samples[i]);
+  out.samples._maximum = out.samples._length = static_cast<std::uint32_t>(n);
+  out.samples._buffer = scratch.hub_samples.data();
+  out.samples._release = false;  // ours: Cyclone must not free it
+}
+void from_wire(const twistmocap_msg_ImuHubSample& in, bus::ImuHubSample& out) {
+  FROM(subject_id); FROM(hub_id); FROM(sequence_number); FROM(publish_stamp_ns);
+  out.samples.resize(in.samples._length);
+  for (std::uint32_t i = 0; i < in.samples._length; ++i) from_wire(in.samples._buffer[i], out.samples[i]);
 }
 
 void to_wire(const bus::Skeleton& in, twistmocap_msg_Skeleton& out) {

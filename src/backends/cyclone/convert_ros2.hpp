@@ -6,13 +6,16 @@
 // and the struct is valid only while both live — long enough for dds_write.
 // Reading: from a sample Cyclone owns (a loan); a null string reads as "".
 
+#include <array>
 #include <vector>
 
+#include "ImuSample.h"
 #include "geometry_msgs/msg/TransformStamped.h"
 #include "sensor_msgs/msg/Imu.h"
 #include "sensor_msgs/msg/JointState.h"
 #include "std_msgs/msg/String.h"
 #include "tf2_msgs/msg/TFMessage.h"
+#include "twistmocap/bus/messages.hpp"
 #include "twistmocap/bus/ros2_messages.hpp"
 
 namespace twistmocap::backends::cyclone {
@@ -21,6 +24,9 @@ namespace twistmocap::backends::cyclone {
 struct WriteScratch {
   std::vector<char*> strings;
   std::vector<geometry_msgs_msg_dds__TransformStamped_> transforms;
+  /// ImuHubSample's elements (convert.hpp): on the stack, no allocation per hub write; left
+  /// uninitialised until to_wire fills the ones in use.
+  std::array<twistmocap_msg_ImuSample, bus::kMaxHubSamples> hub_samples;
 };
 
 void to_wire(const bus::ros2::TFMessage& in, tf2_msgs_msg_dds__TFMessage_& out, WriteScratch& scratch);

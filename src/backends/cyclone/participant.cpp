@@ -16,10 +16,12 @@
 #include <mutex>
 #include <optional>
 #include <string>
+#include <type_traits>
 #include <vector>
 
 #include "Calibration.h"
 #include "Command.h"
+#include "ImuHubSample.h"
 #include "ImuSample.h"
 #include "Skeleton.h"
 #include "Status.h"
@@ -215,6 +217,7 @@ struct WireOf;
     static constexpr const dds_topic_descriptor_t* descriptor = &twistmocap_msg_##T##_desc; \
   };
 TWISTMOCAP_CYCLONE_WIRE(ImuSample)
+TWISTMOCAP_CYCLONE_WIRE(ImuHubSample)
 TWISTMOCAP_CYCLONE_WIRE(Skeleton)
 TWISTMOCAP_CYCLONE_WIRE(Calibration)
 TWISTMOCAP_CYCLONE_WIRE(Command)
@@ -238,6 +241,8 @@ template <class Bus, class Wire>
 bus::InstanceKey key_of_wire(const Wire& w) {
   if constexpr (!common::kHasKey<Bus>) {
     return {};
+  } else if constexpr (std::is_same_v<Bus, bus::ImuHubSample>) {
+    return {w.subject_id, w.hub_id};  // the keys only: the rest of the sample is not filled in
   } else {
     Bus b;
     from_wire(w, b);

@@ -6,7 +6,7 @@ find_program(FASTDDSGEN fastddsgen REQUIRED)
 # Types: generated at build time into <build>/gen/fastdds, never committed. One fastddsgen run
 # for all files, because every run also rewrites the included Common.* (two runs in parallel
 # would race on them). Never -typeobject: Cyclone drops endpoints with Fast DDS type objects.
-set(TWISTMOCAP_IDL_NAMES Common ImuSample Skeleton Calibration Command Status)
+set(TWISTMOCAP_IDL_NAMES Common ImuSample ImuHubSample Skeleton Calibration Command Status)
 set(_gen ${PROJECT_BINARY_DIR}/gen/fastdds)
 set(_idl_files "")
 set(_gen_sources "")

@@ -6,6 +6,7 @@
 #include "Calibration.h"
 #include "Command.h"
 #include "Common.h"
+#include "ImuHubSample.h"
 #include "ImuSample.h"
 #include "Skeleton.h"
 #include "Status.h"
@@ -85,6 +86,19 @@ void from_wire(const msg::ImuSample& in, bus::ImuSample& out) {
   FROM(subject_id); FROM(sensor_id); FROM(sequence_number); FROM(sensor_stamp_ns);
   FROM(publish_stamp_ns); FROM_NESTED(earth_R_sensor); FROM(filter_flags); FROM(has_gyro);
   FROM(has_acc); FROM(has_mag); FROM_NESTED(gyro_rad_s); FROM_NESTED(acc_m_s2); FROM_NESTED(mag_uT);
+}
+
+void to_wire(const bus::ImuHubSample& in, msg::ImuHubSample& out) {
+  TO(subject_id); TO(hub_id); TO(sequence_number); TO(publish_stamp_ns);
+  auto& samples = out.samples();
+  samples.resize(in.samples.size());
+  for (std::size_t i = 0; i < in.samples.size(); ++i) to_wire(in.samples[i], samples[i]);
+}
+void from_wire(const msg::ImuHubSample& in, bus::ImuHubSample& out) {
+  FROM(subject_id); FROM(hub_id); FROM(sequence_number); FROM(publish_stamp_ns);
+  const auto& samples = in.samples();
+  out.samples.resize(samples.size());
+  for (std::size_t i = 0; i < samples.size(); ++i) from_wire(samples[i], out.samples[i]);
 }
 
 void to_wire(const bus::Skeleton& in, msg::Skeleton& out) {

@@ -6,6 +6,7 @@
 
 namespace twistmocap::msg {
 class ImuSample;
+class ImuHubSample;
 class Skeleton;
 class Calibration;
 class Command;
@@ -15,12 +16,16 @@ class Status;
 namespace twistmocap::backends::fastdds {
 
 void to_wire(const bus::ImuSample& in, msg::ImuSample& out);
+void to_wire(const bus::ImuHubSample& in, msg::ImuHubSample& out);
 void to_wire(const bus::Skeleton& in, msg::Skeleton& out);
 void to_wire(const bus::Calibration& in, msg::Calibration& out);
 void to_wire(const bus::Command& in, msg::Command& out);
 void to_wire(const bus::Status& in, msg::Status& out);
 
 void from_wire(const msg::ImuSample& in, bus::ImuSample& out);
+/// Takes every element the wire carried; the fusion checks the bound (fastddsgen 2.3's
+/// deserializer does not).
+void from_wire(const msg::ImuHubSample& in, bus::ImuHubSample& out);
 void from_wire(const msg::Skeleton& in, bus::Skeleton& out);
 void from_wire(const msg::Calibration& in, bus::Calibration& out);
 void from_wire(const msg::Command& in, bus::Command& out);

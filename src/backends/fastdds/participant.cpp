@@ -31,6 +31,7 @@
 
 #include "CalibrationPubSubTypes.h"
 #include "CommandPubSubTypes.h"
+#include "ImuHubSamplePubSubTypes.h"
 #include "ImuSamplePubSubTypes.h"
 #include "SkeletonPubSubTypes.h"
 #include "StatusPubSubTypes.h"
@@ -204,7 +205,7 @@ bus::InstanceKey key_from_keyhash(const dds::InstanceHandle_t& h) {
 /// key), Fast DDS 2.9 uses the serialized key payload — a 4-byte encapsulation header
 /// (00 00 = big endian, 00 01 = little endian) followed by the key — as the instance handle,
 /// instead of the key hash. Recognise that form so the event still names the right key.
-/// key_bytes: 8 for ImuSample (two keys), 4 otherwise.
+/// key_bytes: 8 for ImuSample and ImuHubSample (two keys), 4 otherwise.
 std::optional<bus::InstanceKey> key_from_encapsulated(const dds::InstanceHandle_t& h, int key_bytes) {
   const auto& v = h.value;
   if (!(v[0] == 0 && v[1] <= 1 && v[2] == 0 && v[3] == 0)) return std::nullopt;
@@ -259,6 +260,7 @@ struct WireOf;
     using PubSub = msg::T##PubSubType; \
   };
 TWISTMOCAP_FAST_WIRE(ImuSample)
+TWISTMOCAP_FAST_WIRE(ImuHubSample)
 TWISTMOCAP_FAST_WIRE(Skeleton)
 TWISTMOCAP_FAST_WIRE(Calibration)
 TWISTMOCAP_FAST_WIRE(Command)
