@@ -55,3 +55,7 @@ target_link_libraries(dds_ros2_discovery_test PRIVATE CycloneDDS::ddsc)
 # bus::cdr byte for byte against what both vendors' writers put on the wire (raw Cyclone reader).
 twistmocap_dds_test(dds_cdr_wire_test DOMAIN 232 LABELS "dds;cross_vendor" SOURCES cdr_wire_test.cpp)
 target_link_libraries(dds_cdr_wire_test PRIVATE twistmocap_idl_cyclone CycloneDDS::ddsc)
+# twistmocap/imu_hub (a bounded sequence of structs) every vendor pair, and its wire bytes
+# against bus::cdr (raw Cyclone reader) for both vendors' writers.
+twistmocap_dds_test(dds_hub_test DOMAIN 160 LABELS "dds;cross_vendor" SOURCES hub_test.cpp)
+target_link_libraries(dds_hub_test PRIVATE twistmocap_idl_cyclone CycloneDDS::ddsc)

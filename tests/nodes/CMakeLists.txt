@@ -77,3 +77,10 @@ twistmocap_nodes_test(nodes_dashboard_test DOMAIN 155 LABELS "dds;dashboard" SOU
 target_link_libraries(nodes_dashboard_test PRIVATE twistmocap_ws_test_client nlohmann_json::nlohmann_json)
 twistmocap_unit_test(nodes_dashboard_messages_test SOURCES dashboard_messages_test.cpp
   LIBS twistmocap_nodes nlohmann_json::nlohmann_json)
+# twistmocap/imu_hub into the fusion node and out of the IMU node, on fake buses: no DDS.
+twistmocap_unit_test(nodes_fusion_hub_test SOURCES fusion_hub_test.cpp LIBS twistmocap_nodes)
+# `twistmocap imu --hub` → `twistmocap fusion` → `twistmocap echo` as processes, both vendor
+# arrangements (domain 161).
+twistmocap_nodes_test(nodes_hub_cli_test DOMAIN 161 LABELS "dds;cross_vendor" SOURCES hub_cli_test.cpp
+  DEFINITIONS "TWISTMOCAP_CLI=\"$<TARGET_FILE:twistmocap>\"")
+add_dependencies(nodes_hub_cli_test twistmocap)
