@@ -37,3 +37,10 @@ if(benchmark_FOUND)
   target_link_libraries(bench_mcap PRIVATE twistmocap_core twistmocap_io twistmocap_bus benchmark::benchmark
                                            twistmocap_warnings)
 endif()
+
+# bench_hub_write: one instant of a 15-sensor subject as 15 ImuSample writes vs one
+# ImuHubSample write, per vendor, reader matched on loopback (DDS domain 162).
+if(benchmark_FOUND)
+  add_executable(bench_hub_write bench_hub_write.cpp)
+  target_link_libraries(bench_hub_write PRIVATE twistmocap_dds benchmark::benchmark Threads::Threads twistmocap_warnings)
+endif()

@@ -124,6 +124,7 @@ INSTANTIATE_TEST_SUITE_P(CrossVendor, Hub,
 // ---- the bytes on the wire -----------------------------------------------------------------
 
 /// A plain Cyclone reader (generated descriptor, no bus) that hands out serialized samples.
+/// Joins the Cyclone domain of a bus participant of this process (its loopback configuration).
 class RawHubReader {
  public:
   explicit RawHubReader(const std::string& topic) {
@@ -170,7 +171,10 @@ class HubWire : public testing::TestWithParam<Vendor> {};
 // write zeros there; every field byte is then checked by decoding the wire bytes back).
 TEST_P(HubWire, BytesEqualTheCodec) {
   const Vendor vendor = GetParam();
-  auto participant = make_participant(loopback(vendor, "hub_wire"));
+  // The raw reader joins the Cyclone domain a bus participant made (loopback configuration);
+  // without one it would make its own, with Cyclone's default (network) configuration.
+  auto cyclone = make_participant(loopback(Vendor::Cyclone, "hub_wire_domain"));
+  auto participant = vendor == Vendor::Cyclone ? std::move(cyclone) : make_participant(loopback(vendor, "hub_wire"));
   const std::string topic = unique_topic("hub_wire");
   RawHubReader raw(topic);
   WriterOptions wo;

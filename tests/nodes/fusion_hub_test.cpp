@@ -20,7 +20,7 @@
 #include "support/posed_sensors.hpp"
 #include "twistmocap/bus/eigen.hpp"
 #include "twistmocap/core/kinematics/anthropometry.hpp"
-#include "twistmocap/core/sim/motion.hpp"
+#include "twistmocap/core/sim/protocols.hpp"
 #include "twistmocap/nodes/fusion_node.hpp"
 #include "twistmocap/nodes/imu_node.hpp"
 
@@ -127,7 +127,7 @@ TEST(FusionHub, HubSamplesGiveTheSameMessagesAsPerSensorSamples) {
   for (std::size_t k = 0; k < a.size(); ++k) ASSERT_EQ(b[k], a[k]) << "frame " << k;
   // It is a real motion, calibrated, with the silent sensor flagged: not trivially equal.
   EXPECT_TRUE(a.back().calibrated);
-  EXPECT_NEAR(a[a.size() - 42].joints[index(JointId::LeftElbow)].isb_first_deg, 80.0, 1e-5);
+  EXPECT_NEAR(a[a.size() - 31].joints[index(JointId::LeftElbow)].isb_first_deg, 60.0, 1e-5);  // extending, k = 30
   EXPECT_TRUE(std::any_of(a.begin(), a.end(),
                           [](const bus::Skeleton& s) { return s.segments[index(SegmentId::LeftForearm)].stale; }));
   EXPECT_EQ(hub.bus.written<bus::Calibration>(), per_sensor.bus.written<bus::Calibration>());
@@ -272,7 +272,7 @@ TEST(ImuNodeHub, OneHubSamplePerTickCarriesWhatPerSensorModeWrites) {
   auto model = std::make_shared<const BodyModel>(make_body_model(1.75));
   BuiltinMotionParams mp;
   mp.start_position_m.z() = standing_root_height(*model);
-  auto motion = make_builtin_motion("full_body", mp);
+  std::shared_ptr<const MotionSource> motion = make_builtin_motion("full_body", mp);
   ASSERT_TRUE(motion);
   const auto mounts = make_mounts(*model, default_sensor_map(), Placement::Random, 5);
   ImuNodeParams p;
@@ -334,7 +334,7 @@ TEST(ImuNodeHub, OneHubSamplePerTickCarriesWhatPerSensorModeWrites) {
 
 TEST(ImuNodeHub, MoreThanThirtyTwoSensorsAreRefused) {
   auto model = std::make_shared<const BodyModel>(make_body_model(1.75));
-  auto motion = make_builtin_motion("full_body", BuiltinMotionParams{});
+  std::shared_ptr<const MotionSource> motion = make_builtin_motion("full_body", BuiltinMotionParams{});
   auto mounts = make_mounts(*model, default_sensor_map(), Placement::Tidy, 1);
   const auto base = mounts;
   for (std::uint32_t copy = 1; mounts.size() <= bus::kMaxHubSamples; ++copy)
