@@ -35,6 +35,15 @@ ImuHubSample hub_sample(std::uint32_t subject, std::uint32_t hub, int i, std::si
   return h;
 }
 
+TEST(HubTopic, NamesAndQosAreTheIdlsAndTheImuStreams) {
+  EXPECT_EQ(topic_name(Topic::ImuHub), "twistmocap/imu_hub");
+  EXPECT_EQ(type_name(Topic::ImuHub), twistmocap_msg_ImuHubSample_desc.m_typename);  // what idlc derives
+  EXPECT_EQ(type_name(Topic::ImuHub), "twistmocap::msg::ImuHubSample");
+  EXPECT_FALSE(is_ros2(Topic::ImuHub));
+  EXPECT_EQ(TopicTraits<ImuHubSample>::writer_qos, TopicTraits<ImuSample>::writer_qos);
+  EXPECT_EQ(TopicTraits<ImuHubSample>::reader_qos, TopicTraits<ImuSample>::reader_qos);
+}
+
 class Hub : public testing::TestWithParam<VendorPair> {
  protected:
   struct Link {
