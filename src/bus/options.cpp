@@ -45,8 +45,9 @@ Discovery parse_discovery(std::string_view text) {
   if (t == "localhost") return Discovery::Localhost;
   if (t == "subnet") return Discovery::Subnet;
   if (t == "peers") return Discovery::Peers;
+  if (t == "server") return Discovery::Server;
   throw BusError("unknown discovery '" + std::string(text) +
-                 "' (expected localhost, subnet or peers)");
+                 "' (expected localhost, subnet, peers or server)");
 }
 
 std::string_view name(Vendor vendor) {
@@ -58,8 +59,25 @@ std::string_view name(Discovery discovery) {
     case Discovery::Localhost: return "localhost";
     case Discovery::Subnet: return "subnet";
     case Discovery::Peers: return "peers";
+    case Discovery::Server: return "server";
   }
   return "unknown";
+}
+
+HostPort parse_host_port(std::string_view text) {
+  const std::string t(text);
+  const std::size_t colon = t.rfind(':');
+  if (colon == std::string::npos || colon == 0 || colon + 1 == t.size())
+    throw BusError("'" + t + "' is not host:port (e.g. 10.0.0.1:11811)");
+  HostPort hp;
+  hp.host = t.substr(0, colon);
+  if (!is_ipv4(hp.host) && !is_host_name(hp.host)) throw BusError("'" + hp.host + "' is not an address or host name");
+  const std::string port = t.substr(colon + 1);
+  if (port.size() > 5 || !std::all_of(port.begin(), port.end(), [](unsigned char c) { return std::isdigit(c); }) ||
+      std::stoul(port) == 0 || std::stoul(port) > 65535)
+    throw BusError("'" + port + "' in '" + t + "' is not a port (1..65535)");
+  hp.port = static_cast<std::uint16_t>(std::stoul(port));
+  return hp;
 }
 
 Vendor default_vendor() {
@@ -82,6 +100,21 @@ void validate(const BusOptions& o) {
     throw BusError("discovery 'subnet' needs the interface address (e.g. --interface 192.168.1.10)");
   if (o.discovery == Discovery::Peers && o.peers.empty())
     throw BusError("discovery 'peers' needs at least one peer address");
+  if (o.discovery == Discovery::Server) {
+    if (o.vendor.value_or(default_vendor()) == Vendor::Cyclone)
+      throw BusError("discovery 'server' is Fast DDS's Discovery Server; Cyclone DDS 0.10 has none: use "
+                     "discovery 'peers' (--discovery peers --peer HOST, unicast, no multicast) instead");
+    if (o.discovery_servers.empty() && !o.serve_discovery)
+      throw BusError("discovery 'server' needs a server address (e.g. --discovery-server 10.0.0.1:11811)");
+  }
+  for (const auto& s : o.discovery_servers) parse_host_port(s);
+  if (o.serve_discovery) {
+    if (o.discovery != Discovery::Server) throw BusError("a discovery server must use discovery 'server'");
+    if (o.vendor.value_or(default_vendor()) != Vendor::FastDds)
+      throw BusError("the discovery server is a Fast DDS participant (Cyclone DDS 0.10 has none)");
+    if (!is_ipv4(parse_host_port(o.serve_discovery->listen).host))
+      throw BusError("a discovery server listens on an IPv4 address, not '" + o.serve_discovery->listen + "'");
+  }
   for (const auto& p : o.peers)
     if (!is_ipv4(p) && !is_host_name(p)) throw BusError("peer '" + p + "' is not an address or host name");
   if (o.name.empty() || o.name.size() > 200 || !std::all_of(o.name.begin(), o.name.end(), [](unsigned char c) {

@@ -25,12 +25,17 @@ void add_bus_options(CLI::App& sub, BusCliOptions& o) {
       ->group(g);
   enum_names(sub.add_option("--discovery", o.discovery,
                             "localhost: loopback only, nothing leaves the host | subnet: multicast on --interface | "
-                            "peers: unicast to each --peer"),
+                            "peers: unicast to each --peer | server: Fast DDS Discovery Server at each "
+                            "--discovery-server, no multicast (Cyclone: use peers)"),
              kDiscoveryNames, bus::name(o.discovery))
       ->group(g);
   sub.add_option("--interface", o.interface_address, "IPv4 address of the network interface to use (subnet, peers)")
       ->group(g);
   sub.add_option("--peer", o.peers, "IPv4 address or host name of a peer (repeatable; discovery peers)")->group(g);
+  sub.add_option("--discovery-server", o.discovery_servers,
+                 "host:port of a discovery server (`twistmocap discovery-server`; repeatable, the i-th is server "
+                 "id i; discovery server)")
+      ->group(g);
 }
 
 bus::BusOptions to_bus_options(const BusCliOptions& o, const std::string& participant_name) try {
@@ -40,13 +45,31 @@ bus::BusOptions to_bus_options(const BusCliOptions& o, const std::string& partic
   b.discovery = o.discovery;
   b.interface_address = o.interface_address;
   b.peers = o.peers;
+  b.discovery_servers = o.discovery_servers;
   b.name = participant_name;
-  // --peer without --discovery: the user clearly meant peers.
+  // --peer (--discovery-server) without --discovery: the user clearly meant peers (server).
   if (!o.peers.empty() && o.discovery == bus::Discovery::Localhost) b.discovery = bus::Discovery::Peers;
+  if (!o.discovery_servers.empty() && o.discovery == bus::Discovery::Localhost) b.discovery = bus::Discovery::Server;
   bus::validate(b);
   return b;
 } catch (const bus::BusError& e) {
   throw std::invalid_argument(e.what());  // a usage error: exit 2
+}
+
+bus::BusOptions to_bus_options_for_server(const BusCliOptions& o, const std::string& listen, std::uint8_t id,
+                                          const std::vector<std::string>& fellow_servers,
+                                          const std::string& participant_name) try {
+  bus::BusOptions b = to_bus_options(o, participant_name);
+  b.discovery = bus::Discovery::Server;
+  b.discovery_servers = fellow_servers;
+  b.serve_discovery = bus::DiscoveryServerRole{listen, id};
+  // Only the listening interface (all of them for 0.0.0.0).
+  const std::string host = bus::parse_host_port(listen).host;
+  if (host != "0.0.0.0") b.interface_address = host;
+  bus::validate(b);
+  return b;
+} catch (const bus::BusError& e) {
+  throw std::invalid_argument(e.what());
 }
 
 std::string describe(const bus::BusOptions& o) {
@@ -54,6 +77,7 @@ std::string describe(const bus::BusOptions& o) {
   s += ", domain " + std::to_string(o.domain_id) + ", " + std::string(bus::name(o.discovery)) + " discovery";
   if (!o.interface_address.empty()) s += " on " + o.interface_address;
   for (const auto& p : o.peers) s += ", peer " + p;
+  for (const auto& d : o.discovery_servers) s += ", server " + d;
   return s;
 }
 

@@ -1,6 +1,6 @@
 #pragma once
 // What every bus-using command shares: the DDS options (--dds, --domain, --discovery,
-// --interface, --peer) turned into bus::BusOptions, and one error-to-exit-code mapping.
+// --interface, --peer, --discovery-server) turned into bus::BusOptions, and one error-to-exit-code mapping.
 // (SIGINT/SIGTERM: signals.hpp; --body/--height/--sensors: subject_options.hpp.)
 
 #include <cstdint>
@@ -21,6 +21,7 @@ struct BusCliOptions {
   bus::Discovery discovery = bus::Discovery::Localhost;
   std::string interface_address;
   std::vector<std::string> peers;
+  std::vector<std::string> discovery_servers;  ///< host:port, for --discovery server
 };
 
 /// Adds the options to a subcommand (group "DDS").
@@ -32,6 +33,13 @@ CLI::Option* add_vendor_option(CLI::App& sub, const std::string& flag, std::opti
 /// Checked BusOptions; throws std::invalid_argument with a one-line reason (bad vendor, discovery,
 /// domain, missing or malformed address).
 bus::BusOptions to_bus_options(const BusCliOptions& o, const std::string& participant_name);
+
+/// The options of a discovery server (`twistmocap discovery-server`): listening on `listen`
+/// (IPv4:port) as server `id`; `fellow_servers` by id (this one's entry is skipped). Throws
+/// std::invalid_argument as to_bus_options.
+bus::BusOptions to_bus_options_for_server(const BusCliOptions& o, const std::string& listen, std::uint8_t id,
+                                          const std::vector<std::string>& fellow_servers,
+                                          const std::string& participant_name);
 
 /// "fastdds, domain 0, localhost discovery" — for start lines and error messages.
 std::string describe(const bus::BusOptions& o);

@@ -25,10 +25,11 @@ inline constexpr std::array<EnumName<bus::Vendor>, 5> kVendorNames{{
     {"cyclonedds", bus::Vendor::Cyclone, false},
 }};
 
-inline constexpr std::array<EnumName<bus::Discovery>, 3> kDiscoveryNames{{
+inline constexpr std::array<EnumName<bus::Discovery>, 4> kDiscoveryNames{{
     {"localhost", bus::Discovery::Localhost},
     {"subnet", bus::Discovery::Subnet},
     {"peers", bus::Discovery::Peers},
+    {"server", bus::Discovery::Server},
 }};
 
 inline constexpr std::array<EnumName<nodes::ImuSource>, 2> kImuSourceNames{{

@@ -36,6 +36,7 @@ struct FusionOptions {
   bool no_auto_calibrate = false;
   double frame_rate_hz = 40.0, max_wait_ms = 20.0, stale_ms = 50.0, status_period_s = 0.5;
   std::vector<std::string> subjects;
+  std::string partition;
   double duration_s = 0.0;
   bool quiet = false;
   // ROS 2 (docs/ros2.md)
@@ -69,6 +70,7 @@ int run_fusion(const FusionOptions& o) {
   p.assembler.stale_after_ns = static_cast<std::int64_t>(o.stale_ms * 1e6);
   p.status_period_s = o.status_period_s;
   p.subjects = parse_id_list(o.subjects);
+  p.imu_partition = o.partition;
 
   std::optional<io::Ros2ImuMap> imu_map;
   if (o.ros2_imu) imu_map = ros2_imu_map(o.subject_model);
@@ -196,6 +198,13 @@ void register_fusion(CLI::App& app, int& exit_code) {
                 "Also take sensor_msgs/Imu from ROS 2 IMU drivers, as the ros2_imu section of --sensors says "
                 "(config/sensors/ros2_imu_example.yaml)")
       ->group(g);
+  sub->add_option("--partition", o->partition,
+                  "Read IMU samples only from this DDS partition (the IMU nodes' --partition, e.g. ward-a), so "
+                  "several fusions share the subjects and none receives another's samples; wildcards * ? [ ] "
+                  "allowed. Skeleton, Calibration, Status and Command stay in the default partition: every "
+                  "echo, dashboard and recorder sees all subjects unchanged. A Command alone does not adopt a "
+                  "subject here unless --subject lists it (docs/scale-out.md)")
+      ->group("DDS");
   add_bus_options(*sub, o->bus);
   sub->callback([o, &exit_code] { exit_code = guarded("fusion", [&] { return run_fusion(*o); }); });
 }

@@ -47,6 +47,7 @@ struct ImuOptions {
   std::size_t wait_readers = 0;
   double wait_timeout_s = 10.0;
   bool quiet = false;
+  std::string partition;
 };
 
 std::shared_ptr<const MotionSource> load_motion(const ImuOptions& o, const BodyModel& model) {
@@ -110,6 +111,7 @@ int run_imu(const ImuOptions& o) {
   if (o.epoch_ns >= 0) p.motion_epoch_ns = o.epoch_ns;
   p.wait_for_readers = o.wait_readers;
   p.wait_for_readers_timeout_s = o.wait_timeout_s;
+  p.partition = o.partition;
   const auto mounts = make_mounts(*model, map, o.placement, o.seed, o.random_headings);
 
   const bus::BusOptions bo = to_bus_options(o.bus, "twistmocap_imu_" + std::to_string(o.subject));
@@ -217,6 +219,11 @@ void register_imu(CLI::App& app, int& exit_code) {
       ->needs(wait)
       ->capture_default_str();
   sub->add_flag("--quiet", o->quiet, "No start and end lines");
+  sub->add_option("--partition", o->partition,
+                  "DDS partition of the samples, e.g. ward-a: only a fusion started with the same --partition "
+                  "receives them (several fusions share the subjects; docs/scale-out.md). Default: the default "
+                  "partition")
+      ->group("DDS");
   add_bus_options(*sub, o->bus);
   sub->callback([o, &exit_code] { exit_code = guarded("imu", [&] { return run_imu(*o); }); });
 }

@@ -25,5 +25,6 @@ void register_record(CLI::App& app, int& exit_code);
 void register_replay(CLI::App& app, int& exit_code);
 void register_recover(CLI::App& app, int& exit_code);
 void register_dashboard(CLI::App& app, int& exit_code);
+void register_discovery_server(CLI::App& app, int& exit_code);
 
 }  // namespace twistmocap::cli

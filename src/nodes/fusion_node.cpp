@@ -80,6 +80,11 @@ struct FusionNode::Impl {
     // A command may come before the subject's first sample (calibrate, then switch the
     // sensors on): it creates the subject, unless this fusion serves other subjects only.
     if (!serves(c.subject_id)) return;
+    // Partitioned (scale-out): every fusion sees every Command; only the one that has the
+    // subject's samples, or lists it, adopts it (FusionNodeParams::imu_partition).
+    if (!params.imu_partition.empty() && !subjects.contains(c.subject_id) &&
+        std::find(params.subjects.begin(), params.subjects.end(), c.subject_id) == params.subjects.end())
+      return;
     const auto cmd = from_message(c);
     Subject& s = subject(c.subject_id);
     if (cmd) s.fusion.command(*cmd);
@@ -216,6 +221,7 @@ FusionNode::FusionNode(bus::Participant& participant, BodyModel model, SensorMap
 
   bus::ReaderOptions<bus::ImuSample> imu;
   imu.topic_name = params_.imu_topic;
+  imu.partition = params_.imu_partition;
   imu.on_sample = [&I](const bus::ImuSample& m) { I.enqueue(I.samples_in, m); };
   imu.on_event = [&I](const bus::ReaderEvent& e) { I.enqueue(I.events_in, e); };
   I.imu_reader = participant.make_reader<bus::ImuSample>(imu);

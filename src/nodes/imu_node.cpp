@@ -66,6 +66,7 @@ ImuNode::ImuNode(bus::Participant& participant, std::unique_ptr<ImuSampleSource>
   impl_->last.resize(mounts.size());
   bus::WriterOptions wo;
   wo.topic_name = params_.topic_name;
+  wo.partition = params_.partition;
   impl_->writer = participant.make_writer<bus::ImuSample>(wo);
 }
 

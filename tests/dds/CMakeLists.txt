@@ -55,3 +55,9 @@ target_link_libraries(dds_ros2_discovery_test PRIVATE CycloneDDS::ddsc)
 # bus::cdr byte for byte against what both vendors' writers put on the wire (raw Cyclone reader).
 twistmocap_dds_test(dds_cdr_wire_test DOMAIN 232 LABELS "dds;cross_vendor" SOURCES cdr_wire_test.cpp)
 target_link_libraries(dds_cdr_wire_test PRIVATE twistmocap_idl_cyclone CycloneDDS::ddsc)
+
+# Scale-out (docs/scale-out.md): DDS partitions on loopback, every vendor pair — a reader gets
+# only its own partition's writers, the default partition is unchanged, bad names are refused.
+twistmocap_dds_test(dds_partition_test DOMAIN 170 LABELS "dds;cross_vendor" SOURCES partition_test.cpp)
+# The fusion's partition rule on a fake bus: a Command alone adopts no subject.
+twistmocap_unit_test(fusion_partition_rule_test SOURCES fusion_partition_rule_test.cpp LIBS twistmocap_nodes)

@@ -56,3 +56,28 @@ foreach(run IN LISTS _ros2_client_runs)
     set_tests_properties(${name} PROPERTIES RUN_SERIAL TRUE)
   endif()
 endforeach()
+
+# Scale-out (docs/scale-out.md): two fusions share 20 subjects by DDS partition (ward-a /
+# ward-b), one echo sees every subject, each from exactly its own fusion. Five namespaces,
+# 23 processes: alone (RUN_SERIAL). Vendors: IMU, fusion A, fusion B, echo.
+set(_scaleout_runs
+  "fastdds\;fastdds\;fastdds\;fastdds\;171"
+  "cyclone\;cyclone\;cyclone\;cyclone\;172"
+  "fastdds\;cyclone\;fastdds\;cyclone\;173")
+foreach(run IN LISTS _scaleout_runs)
+  list(GET run 0 v_imu)
+  list(GET run 1 v_fa)
+  list(GET run 2 v_fb)
+  list(GET run 3 v_echo)
+  list(GET run 4 domain)
+  set(name netns_scaleout_${v_imu}_${v_fa}_${v_fb}_${v_echo})
+  add_test(NAME ${name}
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/netns_scaleout.sh $<TARGET_FILE:twistmocap>
+                   ${v_imu} ${v_fa} ${v_fb} ${v_echo} ${domain})
+  set_tests_properties(${name} PROPERTIES LABELS "netns;dds" SKIP_RETURN_CODE 77 TIMEOUT 120 RUN_SERIAL TRUE)
+endforeach()
+
+# Discovery server on a network without multicast (Fast DDS; Cyclone is a usage error).
+add_test(NAME netns_discovery_server
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/netns_discovery_server.sh $<TARGET_FILE:twistmocap> 174)
+set_tests_properties(netns_discovery_server PROPERTIES LABELS "netns;dds" SKIP_RETURN_CODE 77 TIMEOUT 120)

@@ -48,12 +48,20 @@ struct WriterOptions {
   std::optional<QosProfile> qos;      ///< nullopt: TopicTraits<T>::writer_qos
   std::int32_t ownership_strength = 0;  ///< used when the profile has exclusive ownership
   std::string topic_name;             ///< empty: the standard name (topic_name(Topic))
+  /// DDS partition of the writer's publisher (empty: the default partition, as before). Only
+  /// readers of the same partition match — decided at discovery, so nothing is sent to the
+  /// others (docs/scale-out.md). 1..200 of [A-Za-z0-9_.:/-]; no wildcards: BusError.
+  std::string partition;
 };
 
 template <class T>
 struct ReaderOptions {
   std::optional<QosProfile> qos;  ///< nullopt: TopicTraits<T>::reader_qos
   std::string topic_name;         ///< empty: the standard name
+  /// DDS partition of the reader's subscriber (empty: the default partition, as before). As a
+  /// writer's, plus the wildcards * ? [...] (fnmatch, both vendors; a wildcard never matches
+  /// the default partition). Bad name: BusError.
+  std::string partition;
   /// Called on the middleware thread for each valid sample (then it is not queued).
   std::function<void(const T&)> on_sample;
   /// Called on the middleware thread for each event (then it is not queued).

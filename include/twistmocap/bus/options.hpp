@@ -22,6 +22,17 @@ enum class Discovery : std::uint8_t {
   /// Unicast discovery to BusOptions::peers on BusOptions::interface_address (or every
   /// interface if empty), no multicast.
   Peers,
+  /// Fast DDS Discovery Server: a client of the servers in BusOptions::discovery_servers
+  /// (`twistmocap discovery-server`, or `fastdds discovery -i ID`), unicast only, no multicast;
+  /// on BusOptions::interface_address (or every interface if empty). Fast DDS only: Cyclone
+  /// 0.10 has no discovery server (use Peers there; docs/scale-out.md).
+  Server,
+};
+
+/// The participant is itself a Fast DDS discovery server (`twistmocap discovery-server`).
+struct DiscoveryServerRole {
+  std::string listen;   ///< "IPv4:port" to listen on (unicast; "0.0.0.0:port": every interface)
+  std::uint8_t id = 0;  ///< server id: its GUID prefix is Fast DDS's well-known one for this id
 };
 
 struct BusOptions {
@@ -31,23 +42,38 @@ struct BusOptions {
   Discovery discovery = Discovery::Localhost;
   std::string interface_address;   ///< IPv4 address of the interface (Subnet: required)
   std::vector<std::string> peers;  ///< IPv4 addresses or host names (Peers: required)
+  /// "host:port" of each discovery server (Server: required). The i-th is server id i — the
+  /// ROS_DISCOVERY_SERVER convention — so its GUID prefix is known without asking it.
+  std::vector<std::string> discovery_servers;
+  /// Set: this participant is a discovery server (discovery must be Server; the other entries
+  /// of discovery_servers, if any, are its fellow servers). Fast DDS only.
+  std::optional<DiscoveryServerRole> serve_discovery;
   std::string name = "twistmocap"; ///< participant name, shown by discovery tools
 };
 
 /// "fastdds" | "cyclone" (also "fast-dds", "fastrtps", "cyclonedds"; case-insensitive).
 /// Throws BusError naming the valid choices.
 Vendor parse_vendor(std::string_view text);
-/// "localhost" | "subnet" | "peers". Throws BusError naming the valid choices.
+/// "localhost" | "subnet" | "peers" | "server". Throws BusError naming the valid choices.
 Discovery parse_discovery(std::string_view text);
 
 std::string_view name(Vendor vendor);        ///< "fastdds" | "cyclone"
-std::string_view name(Discovery discovery);  ///< "localhost" | "subnet" | "peers"
+std::string_view name(Discovery discovery);  ///< "localhost" | "subnet" | "peers" | "server"
+
+/// "host:port" split; throws BusError unless host is an IPv4 address or host name and port
+/// 1..65535.
+struct HostPort {
+  std::string host;
+  std::uint16_t port = 0;
+};
+HostPort parse_host_port(std::string_view text);
 
 /// TWISTMOCAP_DDS if set (parsed with parse_vendor, so a bad value throws), else FastDds.
 Vendor default_vendor();
 
 /// Checks the combination (domain range, subnet needs an interface address, peers needs a
-/// peer, addresses well-formed); throws BusError with a one-line reason.
+/// peer, server needs a server and Fast DDS, addresses well-formed); throws BusError with a
+/// one-line reason.
 void validate(const BusOptions& options);
 
 }  // namespace twistmocap::bus

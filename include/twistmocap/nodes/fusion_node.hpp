@@ -45,6 +45,14 @@ struct FusionNodeParams {
   double status_period_s = 0.5;           ///< Status at least this often per subject [s]
   /// Only these subjects are fused (empty: all).
   std::vector<std::uint32_t> subjects;
+  /// DDS partition of the ImuSample reader (empty: the default one). Scale-out over several
+  /// fusions (docs/scale-out.md): each reads the partition of its subjects' IMU writers, and
+  /// nothing of the others' reaches it. Outputs (Skeleton, Calibration, Status) and the Command
+  /// reader stay in the default partition, so every dashboard and recorder sees all subjects.
+  /// Rule: with a partition set, a Command alone does not make a subject this fusion's (every
+  /// fusion sees every Command) — only its first sample does, or being listed in `subjects`;
+  /// otherwise each fusion would answer a command for a subject with Status/Calibration.
+  std::string imu_partition;
   /// Topic names (empty: the standard ones; tests use unique names).
   std::string imu_topic, skeleton_topic, calibration_topic, command_topic, status_topic;
   /// Called on the fusion's loop thread after each Skeleton / Calibration written (e.g. the

@@ -68,6 +68,9 @@ struct ImuNodeParams {
   std::size_t wait_for_readers = 0;
   double wait_for_readers_timeout_s = 10.0;
   std::string topic_name;  ///< empty: twistmocap/imu (tests use unique names)
+  /// DDS partition of the ImuSample writer (empty: the default one). Scale-out: only a fusion
+  /// reading this partition (FusionNodeParams::imu_partition) gets the samples (docs/scale-out.md).
+  std::string partition;
 };
 
 /// Per sensor: what was published so far.

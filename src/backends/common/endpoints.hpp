@@ -13,6 +13,8 @@
 // The vendor object is the last member: it is destroyed first, which stops its listener
 // before the state it calls into goes away.
 
+#include <algorithm>
+#include <cctype>
 #include <chrono>
 #include <cstdint>
 #include <memory>
@@ -22,6 +24,7 @@
 #include "backends/common/endpoint_state.hpp"
 #include "backends/common/instance_key.hpp"
 #include "twistmocap/bus/endpoint.hpp"
+#include "twistmocap/bus/error.hpp"
 #include "twistmocap/bus/topics.hpp"
 
 namespace twistmocap::backends::common {
@@ -35,6 +38,8 @@ struct WriterSetup {
   bool ros2 = false;
   /// USER_DATA of the endpoint: "typehash=<RIHS01_…>;" on ROS topics (as rmw does), else empty.
   std::string user_data;
+  /// The publisher's partition, checked (empty: the default partition).
+  std::string partition;
 };
 
 /// What the neutral reader options resolve to.
@@ -43,7 +48,26 @@ struct ReaderSetup {
   bus::QosSpec qos;
   bool ros2 = false;
   std::string user_data;
+  /// The subscriber's partition, checked (empty: the default partition).
+  std::string partition;
 };
+
+/// The partition name as given, or BusError: 1..200 of [A-Za-z0-9_.:/-], and for a reader
+/// also the fnmatch wildcards * ? [ ] — a writer's name is one partition, never a pattern
+/// (DDS allows patterns on both sides, but two patterns never match each other: a pattern
+/// writer would be a silent no-match). Empty: the default partition.
+inline std::string checked_partition(const std::string& name, bool reader) {
+  if (name.empty()) return name;
+  const bool wildcard = name.find_first_of("*?[]") != std::string::npos;
+  if (wildcard && !reader)
+    throw bus::BusError("partition '" + name + "': a writer's partition is one name, not a pattern (no * ? [ ])");
+  const bool allowed = name.size() <= 200 && std::all_of(name.begin(), name.end(), [](unsigned char c) {
+    return std::isalnum(c) || c == '_' || c == '.' || c == ':' || c == '/' || c == '-' || c == '*' ||
+           c == '?' || c == '[' || c == ']';
+  });
+  if (!allowed) throw bus::BusError("partition '" + name + "' must be 1..200 of [A-Za-z0-9_.:/-]");
+  return name;
+}
 
 inline std::string resolve_topic(const std::string& requested, bus::Topic topic) {
   return requested.empty() ? std::string(bus::topic_name(topic)) : requested;
@@ -59,14 +83,14 @@ template <class Bus>
 WriterSetup writer_setup(const bus::WriterOptions& o) {
   constexpr bus::Topic topic = bus::TopicTraits<Bus>::topic;
   return {resolve_topic(o.topic_name, topic), bus::qos_spec(o.qos.value_or(bus::TopicTraits<Bus>::writer_qos)),
-          o.ownership_strength, bus::is_ros2(topic), ros2_user_data(topic)};
+          o.ownership_strength, bus::is_ros2(topic), ros2_user_data(topic), checked_partition(o.partition, false)};
 }
 
 template <class Bus>
 ReaderSetup reader_setup(const bus::ReaderOptions<Bus>& o) {
   constexpr bus::Topic topic = bus::TopicTraits<Bus>::topic;
   return {resolve_topic(o.topic_name, topic), bus::qos_spec(o.qos.value_or(bus::TopicTraits<Bus>::reader_qos)),
-          bus::is_ros2(topic), ros2_user_data(topic)};
+          bus::is_ros2(topic), ros2_user_data(topic), checked_partition(o.partition, true)};
 }
 
 template <class Bus, class VendorWriter>

@@ -94,6 +94,8 @@ std::string config_fragment(const bus::BusOptions& o, bool user_sets_interfaces)
       general += "<AllowMulticast>false</AllowMulticast>";
       discovery = unicast_discovery(o.peers);
       break;
+    case bus::Discovery::Server:  // bus::validate refuses it first, naming the alternative
+      throw bus::BusError("Cyclone DDS 0.10 has no discovery server: use discovery 'peers'");
   }
   std::string xml = "<CycloneDDS><Domain Id=\"any\"><General>" + general + "</General>";
   if (!discovery.empty()) xml += "<Discovery>" + discovery + "</Discovery>";
@@ -283,9 +285,33 @@ class Core {
 
   dds_entity_t participant() const { return participant_->get(); }
 
+  /// The parent of a writer in `partition`: the participant for the default partition (its
+  /// implicit publisher, as before), else a publisher of that partition made on first use and
+  /// shared by its writers. Deleted with the participant (its child).
+  dds_entity_t publisher(const std::string& partition) { return parent(partition, publishers_, true); }
+  /// The same for readers: the participant, or a subscriber of that partition.
+  dds_entity_t subscriber(const std::string& partition) { return parent(partition, subscribers_, false); }
+
  private:
+  dds_entity_t parent(const std::string& partition, std::map<std::string, dds_entity_t>& made, bool publisher) {
+    if (partition.empty()) return participant();
+    std::lock_guard lock(mutex_);
+    auto it = made.find(partition);
+    if (it != made.end()) return it->second;
+    QosHandle qos;
+    dds_qset_partition1(qos.q, partition.c_str());
+    const dds_entity_t e = publisher ? dds_create_publisher(participant(), qos.q, nullptr)
+                                     : dds_create_subscriber(participant(), qos.q, nullptr);
+    if (e < 0)
+      throw bus::BusError(std::string("Cyclone: cannot create a ") + (publisher ? "publisher" : "subscriber") +
+                          " for partition " + partition + ": " + error_text(e));
+    return made.emplace(partition, e).first->second;
+  }
+
   int domain_id_;
   std::unique_ptr<Entity> participant_;
+  std::mutex mutex_;
+  std::map<std::string, dds_entity_t> publishers_, subscribers_;
 };
 
 /// `entity` if it was created; otherwise a BusError naming `what` failed.
@@ -317,7 +343,7 @@ class CycloneWriter {
                                   DDS_LENGTH_UNLIMITED, DDS_LENGTH_UNLIMITED, DDS_LENGTH_UNLIMITED);
     ListenerHandle listener(this);
     dds_lset_publication_matched(listener.l, &CycloneWriter::on_publication_matched);
-    writer_.reset(created(dds_create_writer(core_->participant(), topic_.get(), qos.q, listener.l),
+    writer_.reset(created(dds_create_writer(core_->publisher(setup.partition), topic_.get(), qos.q, listener.l),
                           "a writer on " + setup.topic_name));
   }
 
@@ -371,7 +397,7 @@ class CycloneReader {
     dds_lset_liveliness_changed(listener.l, &CycloneReader::on_liveliness_changed);
     dds_lset_requested_incompatible_qos(listener.l, &CycloneReader::on_incompatible_qos);
     dds_lset_sample_lost(listener.l, &CycloneReader::on_sample_lost);
-    reader_.reset(created(dds_create_reader(core_->participant(), topic_.get(), qos.q, listener.l),
+    reader_.reset(created(dds_create_reader(core_->subscriber(setup.partition), topic_.get(), qos.q, listener.l),
                           "a reader on " + setup.topic_name));
   }
 

@@ -1,5 +1,5 @@
-// Fast DDS 2.9 backend: one DomainParticipant with one Publisher and one Subscriber; a
-// DataWriter / DataReader per bus endpoint. QoS comes from bus::qos_spec() only; transports
+// Fast DDS 2.9 backend: one DomainParticipant with one Publisher and one Subscriber per
+// partition in use (the default one from the start); a DataWriter / DataReader per bus endpoint. QoS comes from bus::qos_spec() only; transports
 // and discovery from BusOptions, unless the user's default XML profile sets them
 // (docs/dds.md, "Vendor configuration precedence").
 
@@ -20,6 +20,7 @@
 #include <fastdds/dds/subscriber/qos/DataReaderQos.hpp>
 #include <fastdds/dds/topic/Topic.hpp>
 #include <fastdds/dds/topic/TypeSupport.hpp>
+#include <fastdds/rtps/attributes/ServerAttributes.h>
 #include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
 #include <fastrtps/utils/IPLocator.h>
 
@@ -107,6 +108,44 @@ std::shared_ptr<UDPv4TransportDescriptor> udp_transport(const std::string& inter
   return udp;
 }
 
+/// Discovery Server (Fast DDS 2.9): a CLIENT sends its participant announcement only to the
+/// servers, which relay the others' to it; endpoints then talk unicast as usual. 2.9 still
+/// needs each server's GUID prefix: the well-known one of server id i (the i-th address,
+/// ROS_DISCOVERY_SERVER's rule), which `fastdds discovery -i i` and our discovery-server use.
+void apply_discovery_server(const bus::BusOptions& o, dds::DomainParticipantQos& qos) {
+  auto& builtin = qos.wire_protocol().builtin;
+  auto& config = builtin.discovery_config;
+  config.m_DiscoveryServers.clear();
+  for (std::size_t i = 0; i < o.discovery_servers.size(); ++i) {
+    if (o.serve_discovery && o.serve_discovery->id == i) continue;  // itself
+    const bus::HostPort hp = bus::parse_host_port(o.discovery_servers[i]);
+    eprosima::fastdds::rtps::RemoteServerAttributes server;
+    if (!eprosima::fastdds::rtps::get_server_client_default_guidPrefix(static_cast<int>(i), server.guidPrefix))
+      throw bus::BusError("Fast DDS: no GUID prefix for discovery server id " + std::to_string(i));
+    rtps::Locator_t loc = udp_locator(resolve_ipv4(hp.host));
+    loc.port = hp.port;
+    server.metatrafficUnicastLocatorList.push_back(loc);
+    config.m_DiscoveryServers.push_back(server);
+  }
+  builtin.metatrafficMulticastLocatorList.clear();
+  builtin.initialPeersList.clear();
+  qos.wire_protocol().default_multicast_locator_list.clear();
+  if (o.serve_discovery) {
+    config.discoveryProtocol = rtps::DiscoveryProtocol_t::SERVER;
+    if (!eprosima::fastdds::rtps::get_server_client_default_guidPrefix(o.serve_discovery->id,
+                                                                       qos.wire_protocol().prefix))
+      throw bus::BusError("Fast DDS: no GUID prefix for discovery server id " +
+                          std::to_string(o.serve_discovery->id));
+    const bus::HostPort hp = bus::parse_host_port(o.serve_discovery->listen);
+    rtps::Locator_t loc = udp_locator(hp.host);
+    loc.port = hp.port;
+    builtin.metatrafficUnicastLocatorList.clear();
+    builtin.metatrafficUnicastLocatorList.push_back(loc);
+  } else {
+    config.discoveryProtocol = rtps::DiscoveryProtocol_t::CLIENT;
+  }
+}
+
 /// The one function that turns the neutral discovery option into Fast DDS participant QoS.
 /// `qos` arrives holding the user's default XML profile (or the library default); transport
 /// and discovery settings the user set there are kept.
@@ -160,6 +199,14 @@ void apply_discovery(const bus::BusOptions& o, dds::DomainParticipantQos& qos) {
         builtin.initialPeersList.clear();
         for (const auto& p : o.peers) builtin.initialPeersList.push_back(udp_locator(resolve_ipv4(p)));
       }
+      break;
+    case bus::Discovery::Server:
+      if (!user_transport) {
+        // Shared memory off, as for subnet: namespaces on one host share its host id.
+        qos.transport().user_transports = {udp_transport(o.interface_address)};
+        qos.transport().use_builtin_transports = false;
+      }
+      if (!user_discovery) apply_discovery_server(o, qos);
       break;
   }
 }
@@ -325,6 +372,8 @@ class Core {
     // Reverse order of creation; endpoints (which own writers/readers) are gone already.
     std::lock_guard lock(mutex_);
     for (auto& [name, t] : topics_) participant_->delete_topic(t.topic);
+    for (auto& [name, s] : partition_subscribers_) participant_->delete_subscriber(s);
+    for (auto& [name, p] : partition_publishers_) participant_->delete_publisher(p);
     participant_->delete_subscriber(subscriber_);
     participant_->delete_publisher(publisher_);
     dds::DomainParticipantFactory::get_instance()->delete_participant(participant_);
@@ -362,8 +411,30 @@ class Core {
     topics_.erase(it);
   }
 
-  dds::Publisher* publisher() const { return publisher_; }
-  dds::Subscriber* subscriber() const { return subscriber_; }
+  /// The publisher of a partition ("": the default one), created on first use and shared by
+  /// the writers of that partition (PARTITION is a publisher/subscriber QoS in DDS).
+  dds::Publisher* publisher(const std::string& partition) {
+    if (partition.empty()) return publisher_;
+    std::lock_guard lock(mutex_);
+    auto it = partition_publishers_.find(partition);
+    if (it != partition_publishers_.end()) return it->second;
+    dds::PublisherQos qos = dds::PUBLISHER_QOS_DEFAULT;
+    qos.partition().push_back(partition.c_str());
+    dds::Publisher* p = participant_->create_publisher(qos);
+    if (p == nullptr) throw bus::BusError("Fast DDS: cannot create a publisher for partition " + partition);
+    return partition_publishers_.emplace(partition, p).first->second;
+  }
+  dds::Subscriber* subscriber(const std::string& partition) {
+    if (partition.empty()) return subscriber_;
+    std::lock_guard lock(mutex_);
+    auto it = partition_subscribers_.find(partition);
+    if (it != partition_subscribers_.end()) return it->second;
+    dds::SubscriberQos qos = dds::SUBSCRIBER_QOS_DEFAULT;
+    qos.partition().push_back(partition.c_str());
+    dds::Subscriber* s = participant_->create_subscriber(qos);
+    if (s == nullptr) throw bus::BusError("Fast DDS: cannot create a subscriber for partition " + partition);
+    return partition_subscribers_.emplace(partition, s).first->second;
+  }
 
  private:
   struct TopicUse {
@@ -376,6 +447,8 @@ class Core {
   std::mutex mutex_;
   std::map<std::string, dds::TypeSupport> types_;
   std::map<std::string, TopicUse> topics_;
+  std::map<std::string, dds::Publisher*> partition_publishers_;
+  std::map<std::string, dds::Subscriber*> partition_subscribers_;
 };
 
 /// The DataWriter of one bus writer (common::Writer holds the neutral part).
@@ -385,9 +458,10 @@ class FastWriter {
   using Wire = typename WireOf<Bus>::Wire;
 
   FastWriter(std::shared_ptr<Core> core, const common::WriterSetup& setup, common::MatchState& match)
-      : core_(std::move(core)), topic_name_(setup.topic_name), listener_(match) {
+      : core_(std::move(core)), topic_name_(setup.topic_name), listener_(match),
+        publisher_(core_->publisher(setup.partition)) {
     dds::Topic* topic = core_->acquire_topic<typename WireOf<Bus>::PubSub>(topic_name_);
-    dds::DataWriterQos qos = core_->publisher()->get_default_datawriter_qos();
+    dds::DataWriterQos qos = publisher_->get_default_datawriter_qos();
     apply_common(setup.qos, qos);
     qos.ownership_strength().value = static_cast<std::uint32_t>(setup.ownership_strength);
     apply_ros2(setup, qos);
@@ -398,15 +472,14 @@ class FastWriter {
     auto& heartbeat = qos.reliable_writer_qos().times.heartbeatPeriod;
     if (heartbeat == dds::DataWriterQos().reliable_writer_qos().times.heartbeatPeriod)
       heartbeat = to_duration(kHeartbeatPeriod);
-    writer_ = core_->publisher()->create_datawriter(topic, qos, &listener_,
-                                                    dds::StatusMask::publication_matched());
+    writer_ = publisher_->create_datawriter(topic, qos, &listener_, dds::StatusMask::publication_matched());
     if (writer_ == nullptr) {
       core_->release_topic(topic_name_);
       throw bus::BusError("Fast DDS: cannot create a writer on " + topic_name_);
     }
   }
   ~FastWriter() {
-    core_->publisher()->delete_datawriter(writer_);  // stops callbacks before listener_ dies
+    publisher_->delete_datawriter(writer_);  // stops callbacks before listener_ dies
     core_->release_topic(topic_name_);
   }
   FastWriter(const FastWriter&) = delete;
@@ -446,6 +519,7 @@ class FastWriter {
   std::shared_ptr<Core> core_;
   std::string topic_name_;
   Listener listener_;
+  dds::Publisher* publisher_;  // owned by core_
   dds::DataWriter* writer_ = nullptr;
 };
 
@@ -460,19 +534,20 @@ template <class Bus>
 class FastReader {
  public:
   FastReader(std::shared_ptr<Core> core, const common::ReaderSetup& setup, common::ReaderState<Bus>& state)
-      : core_(std::move(core)), topic_name_(setup.topic_name), listener_(state) {
+      : core_(std::move(core)), topic_name_(setup.topic_name), listener_(state),
+        subscriber_(core_->subscriber(setup.partition)) {
     dds::Topic* topic = core_->acquire_topic<typename WireOf<Bus>::PubSub>(topic_name_);
-    dds::DataReaderQos qos = core_->subscriber()->get_default_datareader_qos();
+    dds::DataReaderQos qos = subscriber_->get_default_datareader_qos();
     apply_common(setup.qos, qos);
     apply_ros2(setup, qos);
-    reader_ = core_->subscriber()->create_datareader(topic, qos, &listener_, dds::StatusMask::all());
+    reader_ = subscriber_->create_datareader(topic, qos, &listener_, dds::StatusMask::all());
     if (reader_ == nullptr) {
       core_->release_topic(topic_name_);
       throw bus::BusError("Fast DDS: cannot create a reader on " + topic_name_);
     }
   }
   ~FastReader() {
-    core_->subscriber()->delete_datareader(reader_);
+    subscriber_->delete_datareader(reader_);
     core_->release_topic(topic_name_);
   }
   FastReader(const FastReader&) = delete;
@@ -522,6 +597,7 @@ class FastReader {
   std::shared_ptr<Core> core_;
   std::string topic_name_;
   Listener listener_;
+  dds::Subscriber* subscriber_;  // owned by core_
   dds::DataReader* reader_ = nullptr;
 };
 
