@@ -59,7 +59,10 @@ bus::BusOptions to_bus_options(const BusCliOptions& o, const std::string& partic
 bus::BusOptions to_bus_options_for_server(const BusCliOptions& o, const std::string& listen, std::uint8_t id,
                                           const std::vector<std::string>& fellow_servers,
                                           const std::string& participant_name) try {
-  bus::BusOptions b = to_bus_options(o, participant_name);
+  bus::BusOptions b;
+  b.vendor = bus::Vendor::FastDds;  // the only vendor with a discovery server
+  b.domain_id = o.domain ? *o.domain : bus::ros_domain_id_from_environment().value_or(0);
+  b.name = participant_name;
   b.discovery = bus::Discovery::Server;
   b.discovery_servers = fellow_servers;
   b.serve_discovery = bus::DiscoveryServerRole{listen, id};

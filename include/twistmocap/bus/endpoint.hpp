@@ -51,7 +51,7 @@ struct WriterOptions {
   /// DDS partition of the writer's publisher (empty: the default partition, as before). Only
   /// readers of the same partition match — decided at discovery, so nothing is sent to the
   /// others (docs/scale-out.md). 1..200 of [A-Za-z0-9_.:/-]; no wildcards: BusError.
-  std::string partition;
+  std::string partition{};  // {}: designated initializers elsewhere may omit it (-Wmissing-field-initializers)
 };
 
 template <class T>
@@ -61,7 +61,7 @@ struct ReaderOptions {
   /// DDS partition of the reader's subscriber (empty: the default partition, as before). As a
   /// writer's, plus the wildcards * ? [...] (fnmatch, both vendors; a wildcard never matches
   /// the default partition). Bad name: BusError.
-  std::string partition;
+  std::string partition{};  // {}: designated initializers elsewhere may omit it (-Wmissing-field-initializers)
   /// Called on the middleware thread for each valid sample (then it is not queued).
   std::function<void(const T&)> on_sample;
   /// Called on the middleware thread for each event (then it is not queued).

@@ -44,10 +44,10 @@ struct BusOptions {
   std::vector<std::string> peers;  ///< IPv4 addresses or host names (Peers: required)
   /// "host:port" of each discovery server (Server: required). The i-th is server id i — the
   /// ROS_DISCOVERY_SERVER convention — so its GUID prefix is known without asking it.
-  std::vector<std::string> discovery_servers;
+  std::vector<std::string> discovery_servers{};
   /// Set: this participant is a discovery server (discovery must be Server; the other entries
   /// of discovery_servers, if any, are its fellow servers). Fast DDS only.
-  std::optional<DiscoveryServerRole> serve_discovery;
+  std::optional<DiscoveryServerRole> serve_discovery{};
   std::string name = "twistmocap"; ///< participant name, shown by discovery tools
 };
 
