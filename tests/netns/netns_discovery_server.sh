@@ -3,7 +3,9 @@
 # discovery-server`, the IMU node, the fusion and the echo each run in their own network
 # namespace on a bridge in a fifth; the namespaces have no multicast route (and no IPv6, so
 # the kernel sends no multicast of its own either). All three use --discovery server. Pass: the
-# echo gets 40 skeletons, and a capture on the bridge saw no IPv4 multicast packet at all.
+# echo gets 40 skeletons, and a capture on the bridge saw no IPv4 multicast packet sent and no
+# IGMP membership report from our hosts (no socket even joined a group: it caught Fast DDS
+# clients joining 239.255.0.1 before their unicast locators were made explicit).
 # Also checked first: `--dds cyclone --discovery server` is a usage error naming the alternative.
 # Addresses exist only inside these namespaces (10.215.0.0/24); everything is removed on exit.
 #
@@ -39,7 +41,7 @@ cleanup() {
 trap cleanup EXIT
 
 ip netns add "$NS_S" || { echo "SKIP: ip netns add failed"; exit 77; }
-ip -n "$NS_S" link add br0 type bridge
+ip -n "$NS_S" link add br0 type bridge mcast_snooping 0
 ip netns exec "$NS_S" sysctl -qw net.ipv6.conf.br0.disable_ipv6=1
 ip -n "$NS_S" link set br0 up
 ip -n "$NS_S" link set lo up
@@ -86,18 +88,22 @@ wait "$echo_pid"; rc=$?
 stop_children "${pids[@]}"; pids=()
 sleep 0.5
 stop_children "$capture_pid"; capture_pid=""
-multicast=$(tcpdump -r "$WORK/multicast.pcap" -n 2>/dev/null | wc -l)
+# Sent: any IPv4 multicast but IGMP. Listened: an IGMP membership report from one of our hosts
+# (a socket joined a group; the bridge's own snooping queries come from elsewhere).
+multicast=$(tcpdump -r "$WORK/multicast.pcap" -n 'not igmp' 2>/dev/null | wc -l)
+joins=$(tcpdump -r "$WORK/multicast.pcap" -n 'igmp and src net 10.215.0.0/24' 2>/dev/null | wc -l)
 if [ $rc -ne 0 ]; then
   echo "FAIL: echo exited $rc (discovery server: imu → fusion → echo across namespaces without multicast)"
   for f in server fusion echo imu tcpdump; do echo "--- $f.log"; tail -n 20 "$WORK/$f.log"; done
   exit 1
 fi
-if [ "$multicast" -ne 0 ]; then
-  echo "FAIL: $multicast IPv4 multicast packet(s) on the bridge:"; tcpdump -r "$WORK/multicast.pcap" -n | head; exit 1
+if [ "$multicast" -ne 0 ] || [ "$joins" -ne 0 ]; then
+  echo "FAIL: $multicast IPv4 multicast packet(s) sent, $joins multicast group join(s) by our hosts:"
+  tcpdump -r "$WORK/multicast.pcap" -n -v | head -30; exit 1
 fi
 first=$(awk -F, -v start="$start_ns" 'NR == 1 { for (i = 1; i <= NF; ++i) col[$i] = i; next }
   { r = $col["receive_ns"]; if (m == "" || r < m) m = r } END { printf "%.0f", (m - start) / 1e6 }' "$WORK/echo.csv")
 echo "PASS: discovery server → imu → fusion → echo across five network namespaces without multicast" \
-  "(0 multicast packets captured); first skeleton ${first} ms after start"
+  "(0 multicast packets and 0 group joins captured); first skeleton ${first} ms after start"
 tail -n 3 "$WORK/echo.log"
 exit 0

@@ -127,8 +127,16 @@ void apply_discovery_server(const bus::BusOptions& o, dds::DomainParticipantQos&
     server.metatrafficUnicastLocatorList.push_back(loc);
     config.m_DiscoveryServers.push_back(server);
   }
+  // Explicit unicast locators (port 0: the well-known ones): with empty lists Fast DDS adds its
+  // default multicast locator, and a client joined 239.255.0.1 (seen: IGMP reports in
+  // tests/netns/netns_discovery_server.sh) although it never needs multicast.
+  const std::string local = o.interface_address.empty() ? "0.0.0.0" : o.interface_address;
   builtin.metatrafficMulticastLocatorList.clear();
+  builtin.metatrafficUnicastLocatorList.clear();
+  builtin.metatrafficUnicastLocatorList.push_back(udp_locator(local));
   builtin.initialPeersList.clear();
+  qos.wire_protocol().default_unicast_locator_list.clear();
+  qos.wire_protocol().default_unicast_locator_list.push_back(udp_locator(local));
   qos.wire_protocol().default_multicast_locator_list.clear();
   if (o.serve_discovery) {
     config.discoveryProtocol = rtps::DiscoveryProtocol_t::SERVER;
