@@ -10,7 +10,8 @@
 #
 # usage: netns_scaleout.sh <twistmocap binary> <imu vendor> <fusion A vendor> <fusion B vendor>
 #                          <echo vendor> <domain>
-# Prints the time from the first process start to each subject's first skeleton at the echo.
+# Prints the time from the first process start to the subjects' first skeletons at the echo,
+# and from each subject's own IMU process start (20 starts on 2 cores take seconds).
 # exit 0 pass, 1 fail, 77 skipped (not root / no netns support).
 set -u
 BIN=$1; V_IMU=$2; V_FA=$3; V_FB=$4; V_ECHO=$5; DOMAIN=$6
@@ -63,6 +64,7 @@ pids+=($echo_pid)
 # One process per subject (true quaternions: the partition is under test, not the filter).
 for s in $(seq 1 $SUBJECTS); do
   if [ "$s" -le $((SUBJECTS / 2)) ]; then part=ward-a; else part=ward-b; fi
+  echo "$s $(date +%s%N)" >>"$WORK/imu_start"
   ip netns exec "$NS_I" "$BIN" imu --dds "$V_IMU" --domain "$DOMAIN" --discovery subnet --interface "$IMU_ADDR" \
     --subject "$s" --partition "$part" --motion upper_limb --source quaternion --loop --duration 40 --quiet \
     >"$WORK/imu_$s.log" 2>&1 &
@@ -75,7 +77,8 @@ if [ ! -s "$WORK/echo.csv" ]; then
   echo "FAIL: echo exited $rc without a CSV ($V_IMU imu → $V_FA/$V_FB fusions → $V_ECHO echo)"; dump; exit 1
 fi
 # subject → its source ids, its skeleton count and its first receive stamp.
-verdict=$(awk -F, -v subjects="$SUBJECTS" -v start="$start_ns" '
+verdict=$(awk -F, -v subjects="$SUBJECTS" -v start="$start_ns" -v starts="$WORK/imu_start" '
+  BEGIN { while ((getline line < starts) > 0) { split(line, f, " "); imu_start[f[1]] = f[2] } }
   NR == 1 { for (i = 1; i <= NF; ++i) col[$i] = i; next }
   {
     s = $col["subject_id"]; src = $col["source_id"]; r = $col["receive_ns"]
@@ -92,9 +95,13 @@ verdict=$(awk -F, -v subjects="$SUBJECTS" -v start="$start_ns" '
       t = (first[s] - start) / 1e6
       if (t > worst) worst = t
       if (best < 0 || t < best) best = t
+      own = (first[s] - imu_start[s]) / 1e6
+      if (own > own_worst) own_worst = own
+      own_sum += own
     }
     for (k in seen) { split(k, p, ","); if (p[1] < 1 || p[1] > subjects) { printf "unknown subject %s\n", p[1]; bad = 1 } }
-    printf "first skeleton after start: earliest subject %.0f ms, last subject %.0f ms\n", best, worst
+    printf "first skeleton after the first process started: earliest subject %.0f ms, last %.0f ms\n", best, worst
+    printf "first skeleton after its own IMU process started: mean %.0f ms, worst %.0f ms\n", own_sum / subjects, own_worst
     exit bad
   }' "$WORK/echo.csv")
 ok=$?
