@@ -61,3 +61,5 @@ target_link_libraries(dds_cdr_wire_test PRIVATE twistmocap_idl_cyclone CycloneDD
 twistmocap_dds_test(dds_partition_test DOMAIN 170 LABELS "dds;cross_vendor" SOURCES partition_test.cpp)
 # The fusion's partition rule on a fake bus: a Command alone adopts no subject.
 twistmocap_unit_test(fusion_partition_rule_test SOURCES fusion_partition_rule_test.cpp LIBS twistmocap_nodes)
+# The discovery-server options (parsing, host:port, refused combinations; no DDS).
+twistmocap_unit_test(discovery_server_options_test SOURCES discovery_server_options_test.cpp LIBS twistmocap_bus)
