@@ -104,10 +104,13 @@ void validate(const BusOptions& o) {
     if (o.vendor.value_or(default_vendor()) == Vendor::Cyclone)
       throw BusError("discovery 'server' is Fast DDS's Discovery Server; Cyclone DDS 0.10 has none: use "
                      "discovery 'peers' (--discovery peers --peer HOST, unicast, no multicast) instead");
-    if (o.discovery_servers.empty() && !o.serve_discovery)
+    const bool any_server = std::any_of(o.discovery_servers.begin(), o.discovery_servers.end(),
+                                        [](const std::string& s) { return !s.empty(); });
+    if (!any_server && !o.serve_discovery)
       throw BusError("discovery 'server' needs a server address (e.g. --discovery-server 10.0.0.1:11811)");
   }
-  for (const auto& s : o.discovery_servers) parse_host_port(s);
+  for (const auto& s : o.discovery_servers)
+    if (!s.empty()) parse_host_port(s);  // empty: no server with this id (as in ROS_DISCOVERY_SERVER)
   if (o.serve_discovery) {
     if (o.discovery != Discovery::Server) throw BusError("a discovery server must use discovery 'server'");
     if (o.vendor.value_or(default_vendor()) != Vendor::FastDds)

@@ -34,7 +34,7 @@ void add_bus_options(CLI::App& sub, BusCliOptions& o) {
   sub.add_option("--peer", o.peers, "IPv4 address or host name of a peer (repeatable; discovery peers)")->group(g);
   sub.add_option("--discovery-server", o.discovery_servers,
                  "host:port of a discovery server (`twistmocap discovery-server`; repeatable, the i-th is server "
-                 "id i; discovery server)")
+                 "id i, \"\" skips an id; discovery server)")
       ->group(g);
 }
 
@@ -80,7 +80,8 @@ std::string describe(const bus::BusOptions& o) {
   s += ", domain " + std::to_string(o.domain_id) + ", " + std::string(bus::name(o.discovery)) + " discovery";
   if (!o.interface_address.empty()) s += " on " + o.interface_address;
   for (const auto& p : o.peers) s += ", peer " + p;
-  for (const auto& d : o.discovery_servers) s += ", server " + d;
+  for (std::size_t i = 0; i < o.discovery_servers.size(); ++i)
+    if (!o.discovery_servers[i].empty()) s += ", server " + std::to_string(i) + " at " + o.discovery_servers[i];
   return s;
 }
 

@@ -58,6 +58,11 @@ TEST(DiscoveryServerOptions, AFastDdsClientNeedsAServer) {
   BusOptions none = server_client(Vendor::FastDds);
   none.discovery_servers.clear();
   EXPECT_NE(reason(none).find("needs a server address"), std::string::npos) << reason(none);
+  BusOptions only_id1 = server_client(Vendor::FastDds);
+  only_id1.discovery_servers = {"", "10.0.0.2:11811"};  // an empty entry skips id 0
+  EXPECT_EQ(reason(only_id1), "");
+  only_id1.discovery_servers = {"", ""};
+  EXPECT_NE(reason(only_id1).find("needs a server address"), std::string::npos) << reason(only_id1);
   BusOptions bad = server_client(Vendor::FastDds);
   bad.discovery_servers = {"10.0.0.1"};
   EXPECT_NE(reason(bad).find("host:port"), std::string::npos) << reason(bad);

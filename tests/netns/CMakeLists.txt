@@ -81,3 +81,7 @@ endforeach()
 add_test(NAME netns_discovery_server
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/netns_discovery_server.sh $<TARGET_FILE:twistmocap> 174)
 set_tests_properties(netns_discovery_server PROPERTIES LABELS "netns;dds" SKIP_RETURN_CODE 77 TIMEOUT 120)
+# Two servers relaying to each other: the IMU node knows only server 0, fusion and echo only 1.
+add_test(NAME netns_discovery_server_two
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/netns_discovery_server.sh $<TARGET_FILE:twistmocap> 175 two)
+set_tests_properties(netns_discovery_server_two PROPERTIES LABELS "netns;dds" SKIP_RETURN_CODE 77 TIMEOUT 120)

@@ -6,13 +6,16 @@
 # echo gets 40 skeletons, and a capture on the bridge saw no IPv4 multicast packet sent and no
 # IGMP membership report from our hosts (no socket even joined a group: it caught Fast DDS
 # clients joining 239.255.0.1 before their unicast locators were made explicit).
+# Mode `two`: two servers (ids 0 and 1, told of each other); the IMU node knows only server 0,
+# the fusion and the echo only server 1 — skeletons arrive only if the servers relay to each
+# other (redundancy / one server per ward).
 # Also checked first: `--dds cyclone --discovery server` is a usage error naming the alternative.
 # Addresses exist only inside these namespaces (10.215.0.0/24); everything is removed on exit.
 #
-# usage: netns_discovery_server.sh <twistmocap binary> <domain>
+# usage: netns_discovery_server.sh <twistmocap binary> <domain> [one|two]
 # exit 0 pass, 1 fail, 77 skipped (not root / no netns support).
 set -u
-BIN=$1; DOMAIN=$2
+BIN=$1; DOMAIN=$2; MODE=${3:-one}
 
 # Cyclone 0.10 has no discovery server: exit 2 with a pointer to --discovery peers.
 msg=$("$BIN" fusion --dds cyclone --domain "$DOMAIN" --discovery server --discovery-server 10.215.0.1:11811 \
@@ -62,7 +65,7 @@ for ns in "$NS_D" "$NS_I" "$NS_F" "$NS_E"; do
   n=$((n + 1))
 done
 DS_ADDR=10.215.0.1; IMU_ADDR=10.215.0.2; FUS_ADDR=10.215.0.3; ECHO_ADDR=10.215.0.4
-SERVER="$DS_ADDR:11811"
+SERVER="$DS_ADDR:11811"; SERVER1="$DS_ADDR:11812"
 
 # Every IPv4 multicast packet on the bridge (the switch of this network) is counted.
 ip netns exec "$NS_S" tcpdump -i br0 -n -U -w "$WORK/multicast.pcap" 'ip multicast' >"$WORK/tcpdump.log" 2>&1 &
@@ -70,17 +73,31 @@ capture_pid=$!
 for _ in $(seq 50); do grep -q "listening on" "$WORK/tcpdump.log" && break; sleep 0.1; done
 
 start_ns=$(date +%s%N)
-ip netns exec "$NS_D" "$BIN" discovery-server --listen "$SERVER" --domain "$DOMAIN" --duration 60 \
-  >"$WORK/server.log" 2>&1 &
+common=(--dds fastdds --domain "$DOMAIN" --discovery server)
+if [ "$MODE" = two ]; then
+  for id in 0 1; do
+    listen=$SERVER; [ $id -eq 1 ] && listen=$SERVER1
+    ip netns exec "$NS_D" "$BIN" discovery-server --listen "$listen" --id $id --discovery-server "$SERVER" \
+      --discovery-server "$SERVER1" --domain "$DOMAIN" --duration 60 >>"$WORK/server.log" 2>&1 &
+    pids+=($!)
+  done
+  imu_servers=(--discovery-server "$SERVER")
+  other_servers=(--discovery-server "" --discovery-server "$SERVER1")
+else
+  ip netns exec "$NS_D" "$BIN" discovery-server --listen "$SERVER" --domain "$DOMAIN" --duration 60 \
+    >"$WORK/server.log" 2>&1 &
+  pids+=($!)
+  imu_servers=(--discovery-server "$SERVER")
+  other_servers=(--discovery-server "$SERVER")
+fi
+ip netns exec "$NS_F" "$BIN" fusion "${common[@]}" "${other_servers[@]}" --interface "$FUS_ADDR" --duration 40 \
+  >"$WORK/fusion.log" 2>&1 &
 pids+=($!)
-common=(--dds fastdds --domain "$DOMAIN" --discovery server --discovery-server "$SERVER")
-ip netns exec "$NS_F" "$BIN" fusion "${common[@]}" --interface "$FUS_ADDR" --duration 40 >"$WORK/fusion.log" 2>&1 &
-pids+=($!)
-ip netns exec "$NS_E" "$BIN" echo "${common[@]}" --interface "$ECHO_ADDR" --no-live --count 40 --duration 30 \
+ip netns exec "$NS_E" "$BIN" echo "${common[@]}" "${other_servers[@]}" --interface "$ECHO_ADDR" --no-live --count 40 --duration 30 \
   --record "$WORK/echo.csv" >"$WORK/echo.log" 2>&1 &
 echo_pid=$!
 pids+=($echo_pid)
-ip netns exec "$NS_I" "$BIN" imu "${common[@]}" --interface "$IMU_ADDR" --motion upper_limb --source quaternion \
+ip netns exec "$NS_I" "$BIN" imu "${common[@]}" "${imu_servers[@]}" --interface "$IMU_ADDR" --motion upper_limb --source quaternion \
   --loop --duration 35 >"$WORK/imu.log" 2>&1 &
 pids+=($!)
 
@@ -103,7 +120,7 @@ if [ "$multicast" -ne 0 ] || [ "$joins" -ne 0 ]; then
 fi
 first=$(awk -F, -v start="$start_ns" 'NR == 1 { for (i = 1; i <= NF; ++i) col[$i] = i; next }
   { r = $col["receive_ns"]; if (m == "" || r < m) m = r } END { printf "%.0f", (m - start) / 1e6 }' "$WORK/echo.csv")
-echo "PASS: discovery server → imu → fusion → echo across five network namespaces without multicast" \
+echo "PASS ($MODE server(s)): discovery server → imu → fusion → echo across five network namespaces without multicast" \
   "(0 multicast packets and 0 group joins captured); first skeleton ${first} ms after start"
 tail -n 3 "$WORK/echo.log"
 exit 0

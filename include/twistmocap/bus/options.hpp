@@ -42,8 +42,9 @@ struct BusOptions {
   Discovery discovery = Discovery::Localhost;
   std::string interface_address;   ///< IPv4 address of the interface (Subnet: required)
   std::vector<std::string> peers;  ///< IPv4 addresses or host names (Peers: required)
-  /// "host:port" of each discovery server (Server: required). The i-th is server id i — the
-  /// ROS_DISCOVERY_SERVER convention — so its GUID prefix is known without asking it.
+  /// "host:port" of each discovery server (Server: at least one). The i-th is server id i — the
+  /// ROS_DISCOVERY_SERVER convention — so its GUID prefix is known without asking it; an empty
+  /// entry skips an id.
   std::vector<std::string> discovery_servers{};
   /// Set: this participant is a discovery server (discovery must be Server; the other entries
   /// of discovery_servers, if any, are its fellow servers). Fast DDS only.

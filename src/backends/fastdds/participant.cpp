@@ -117,6 +117,7 @@ void apply_discovery_server(const bus::BusOptions& o, dds::DomainParticipantQos&
   auto& config = builtin.discovery_config;
   config.m_DiscoveryServers.clear();
   for (std::size_t i = 0; i < o.discovery_servers.size(); ++i) {
+    if (o.discovery_servers[i].empty()) continue;                   // no server with this id
     if (o.serve_discovery && o.serve_discovery->id == i) continue;  // itself
     const bus::HostPort hp = bus::parse_host_port(o.discovery_servers[i]);
     eprosima::fastdds::rtps::RemoteServerAttributes server;
