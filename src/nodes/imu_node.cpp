@@ -68,6 +68,7 @@ ImuNode::ImuNode(bus::Participant& participant, std::unique_ptr<ImuSampleSource>
   impl_->seq.assign(mounts.size(), 0);
   impl_->last.resize(mounts.size());
   bus::WriterOptions wo;
+  wo.partition = params_.partition;
   if (params_.hub) {
     const auto n = static_cast<std::size_t>(std::count(impl_->active.begin(), impl_->active.end(), true));
     if (n > bus::kMaxHubSamples)

@@ -59,3 +59,11 @@ target_link_libraries(dds_cdr_wire_test PRIVATE twistmocap_idl_cyclone CycloneDD
 # against bus::cdr (raw Cyclone reader) for both vendors' writers.
 twistmocap_dds_test(dds_hub_test DOMAIN 160 LABELS "dds;cross_vendor" SOURCES hub_test.cpp)
 target_link_libraries(dds_hub_test PRIVATE twistmocap_idl_cyclone CycloneDDS::ddsc)
+
+# Scale-out (docs/scale-out.md): DDS partitions on loopback, every vendor pair — a reader gets
+# only its own partition's writers, the default partition is unchanged, bad names are refused.
+twistmocap_dds_test(dds_partition_test DOMAIN 170 LABELS "dds;cross_vendor" SOURCES partition_test.cpp)
+# The fusion's partition rule on a fake bus: a Command alone adopts no subject.
+twistmocap_unit_test(fusion_partition_rule_test SOURCES fusion_partition_rule_test.cpp LIBS twistmocap_nodes)
+# The discovery-server options (parsing, host:port, refused combinations; no DDS).
+twistmocap_unit_test(discovery_server_options_test SOURCES discovery_server_options_test.cpp LIBS twistmocap_bus)

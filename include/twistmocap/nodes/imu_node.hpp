@@ -79,6 +79,9 @@ struct ImuNodeParams {
   bool hub = false;
   std::uint32_t hub_id = 1;
   std::string hub_topic;   ///< empty: twistmocap/imu_hub
+  /// DDS partition of the ImuSample (or hub) writer (empty: the default one). Scale-out: only a fusion
+  /// reading this partition (FusionNodeParams::imu_partition) gets the samples (docs/scale-out.md).
+  std::string partition;
 };
 
 /// Per sensor: what was published so far.
