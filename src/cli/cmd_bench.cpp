@@ -73,6 +73,7 @@ struct HelperOptions {
   int domain = 0;
   int subjects = 1;
   double duration_s = 10;
+  bool hub = false;  ///< bench-load: one ImuHubSample per subject and tick instead of 15 ImuSample
 };
 
 // ---- bench-pong: echoes every ping back, from its own thread --------------------------------
@@ -170,7 +171,11 @@ int run_load(const HelperOptions& o) {
   // subject's 15 sensors (Fast DDS 2.9 scans a writer's instances for the next deadline on every
   // write, so one writer for all subjects would measure that scan, not a deployment).
   std::vector<std::unique_ptr<bus::Writer<bus::ImuSample>>> writers;
-  for (int subj = 1; subj <= o.subjects; ++subj) writers.push_back(p->make_writer<bus::ImuSample>());
+  std::vector<std::unique_ptr<bus::Writer<bus::ImuHubSample>>> hub_writers;
+  for (int subj = 1; subj <= o.subjects; ++subj) {
+    if (o.hub) hub_writers.push_back(p->make_writer<bus::ImuHubSample>());
+    else writers.push_back(p->make_writer<bus::ImuSample>());
+  }
   // Precompute one subject's 40 Hz quaternions (noise-free: the load is what is measured).
   const BodyModel model = make_body_model(1.75);
   const auto motion = make_builtin_motion("upper_limb");
@@ -181,6 +186,10 @@ int run_load(const HelperOptions& o) {
   const ImuRecording rec = sim.run();
   const std::size_t frames = rec.sensors.front().t_ns.size();
   for (auto& w : writers) w->wait_for_matched(1, 10s);
+  for (auto& w : hub_writers) w->wait_for_matched(1, 10s);
+  bus::ImuHubSample hub;
+  hub.hub_id = 1;
+  hub.samples.resize(rec.sensors.size());
   std::int64_t tick = (now_ns() / kFramePeriodNs + 2) * kFramePeriodNs;
   const std::int64_t first_tick = tick;
   const std::int64_t end = tick + static_cast<std::int64_t>(o.duration_s * 1e9);
@@ -191,15 +200,27 @@ int run_load(const HelperOptions& o) {
     wake.wait_for(std::chrono::nanoseconds(std::max<std::int64_t>(0, tick - now_ns())), [] { return false; });
     const std::size_t f = k % frames;
     for (int subj = 1; subj <= o.subjects; ++subj) {
-      for (const auto& sr : rec.sensors) {
+      if (o.hub) hub.publish_stamp_ns = now_ns();
+      for (std::size_t i = 0; i < rec.sensors.size(); ++i) {
+        const auto& sr = rec.sensors[i];
         const Eigen::Quaterniond& q = sr.earth_R_sensor[f];
         s.subject_id = static_cast<std::uint32_t>(subj);
         s.sensor_id = sr.mount.sensor;
         s.sequence_number = k;
         s.sensor_stamp_ns = tick;
-        s.publish_stamp_ns = now_ns();
         s.earth_R_sensor = {q.w(), q.x(), q.y(), q.z()};
-        writers[static_cast<std::size_t>(subj - 1)]->write(s);
+        if (o.hub) {
+          s.publish_stamp_ns = hub.publish_stamp_ns;
+          hub.samples[i] = s;
+        } else {
+          s.publish_stamp_ns = now_ns();
+          writers[static_cast<std::size_t>(subj - 1)]->write(s);
+        }
+      }
+      if (o.hub) {
+        hub.subject_id = static_cast<std::uint32_t>(subj);
+        hub.sequence_number = k;
+        hub_writers[static_cast<std::size_t>(subj - 1)]->write(hub);
       }
     }
     ++k;
@@ -266,8 +287,14 @@ std::map<std::string, StageFigures> read_fusion_stages(const std::string& path) 
   return out;
 }
 
+/// How the load publishes: one ImuSample per sensor, or one ImuHubSample per subject and tick.
+enum class BenchTopic : std::uint8_t { Sensor, Hub };
+constexpr std::array<EnumName<BenchTopic>, 2> kBenchTopicNames{{{"sensor", BenchTopic::Sensor}, {"hub", BenchTopic::Hub}}};
+std::string_view name(BenchTopic t) { return t == BenchTopic::Hub ? "hub" : "sensor"; }
+
 struct E2EResult {
   std::string label;
+  BenchTopic topic = BenchTopic::Sensor;
   int subjects = 0;
   double duration_s = 0;
   std::uint64_t frames = 0, expected = 0, missing = 0, subjects_seen = 0;
@@ -308,8 +335,9 @@ RunVendors vendors_of(BenchRun run) {
 }
 
 struct BenchOptions {
-  std::vector<int> subjects{1, 10, 100};
+  std::vector<int> subjects{1, 10, 100, 200};
   std::vector<BenchRun> runs{BenchRun::FastDds, BenchRun::Cyclone, BenchRun::Cross};
+  std::vector<BenchTopic> topics{BenchTopic::Sensor, BenchTopic::Hub};
   double duration_s = 10.0;
   int domain = 210;
   int floor_samples = 2000;
@@ -329,11 +357,12 @@ double load_rate_from_log(const std::string& path) {
   return rate;
 }
 
-E2EResult run_e2e(const RunVendors& v, int subjects, int domain, double duration_s, const std::string& log_dir,
-                  Wakeup& wake) {
+E2EResult run_e2e(const RunVendors& v, BenchTopic topic, int subjects, int domain, double duration_s,
+                  const std::string& log_dir, Wakeup& wake) {
   E2EResult r;
   r.subjects = subjects;
   r.duration_s = duration_s;
+  r.topic = topic;
   r.label = fmt::format("{}→{}→{}", bus::name(v.imu), bus::name(v.fusion), bus::name(v.reader));
   const std::string exe = self_executable();
   const std::string d = std::to_string(domain);
@@ -371,9 +400,11 @@ E2EResult run_e2e(const RunVendors& v, int subjects, int domain, double duration
     return r;
   }
   const double warmup_s = 1.0;
-  ChildProcess load({exe, "bench-load", "--dds", std::string(bus::name(v.imu)), "--domain", d, "--subjects",
-                     std::to_string(subjects), "--duration", std::to_string(duration_s + warmup_s)},
-                    {ChildProcess::Output::File, load_log, {}});
+  std::vector<std::string> load_args{exe, "bench-load", "--dds", std::string(bus::name(v.imu)), "--domain", d,
+                                     "--subjects", std::to_string(subjects), "--duration",
+                                     std::to_string(duration_s + warmup_s)};
+  if (topic == BenchTopic::Hub) load_args.push_back("--hub");
+  ChildProcess load(load_args, {ChildProcess::Output::File, load_log, {}});
   // Measure frames whose time is ≥ 1 s after the load starts: discovery and first-sample
   // effects stay out; every frame after that counts, so a lost frame shows as a gap.
   const std::int64_t from = (now_ns() / kFramePeriodNs + 2) * kFramePeriodNs +
@@ -495,6 +526,7 @@ std::string results_json(const std::vector<FloorResult>& floors, const std::vect
     for (const auto& [name, f] : r.fusion_stages) stages[name] = stage_json(f);
     stages["skeleton_hop"] = stage_json(figures(r.skeleton_hop));
     e2e.push_back({{"run", r.label},
+                   {"topic", name(r.topic)},
                    {"subjects", r.subjects},
                    {"frames", r.frames},
                    {"expected", r.expected},
@@ -546,28 +578,30 @@ int run_bench(const BenchOptions& o) {
     floors.push_back(std::move(f));
   }
   fmt::print("\nEnd to end: IMU samples written → skeleton received (3 processes, 15 sensors/subject, 40 Hz)\n");
-  fmt::print("  {:<26} {:>4} {:>9} {:>9} {:>9} {:>7} {:>6} {:>6} {:>8}\n", "imu→fusion→reader", "subj", "samples/s",
-             "sent/s", "skel/s", "Hz/subj", "lost", "CPU%", "peak MB");
+  fmt::print("  {:<26} {:<6} {:>4} {:>9} {:>9} {:>9} {:>7} {:>6} {:>6} {:>8}\n", "imu→fusion→reader", "topic", "subj",
+             "samples/s", "sent/s", "skel/s", "Hz/subj", "lost", "CPU%", "peak MB");
   std::vector<E2EResult> results;
   bool all_ok = true;
   for (const BenchRun run : o.runs) {
-    for (int n : o.subjects) {
-      if (wake.stop_requested()) break;
-      const RunVendors v = vendors_of(run);
-      E2EResult r = run_e2e(v, n, domain(), o.duration_s, o.log_dir, wake);
-      if (const FloorResult* f = floor_of(floors, v)) r.floor_rtt_p50_us = us(f->rtt.percentile(0.5));
-      const double skel_rate = r.rate_per_subject_hz * static_cast<double>(r.subjects_seen);
-      fmt::print("  {:<26} {:4} {:9.0f} {:9.0f} {:9.0f} {:7.2f} {:6} {:6.1f} {:8.1f}{}{}\n", r.label, n,
-                 n * 15 * 40.0, r.load_rate, skel_rate, r.rate_per_subject_hz, r.missing, r.fusion_cpu_percent,
-                 r.fusion.peak_rss_mb, r.error.empty() ? "" : "  ! ", r.error);
-      std::fflush(stdout);
-      all_ok &= r.error.empty();
-      results.push_back(std::move(r));
+    for (const BenchTopic topic : o.topics) {
+      for (int n : o.subjects) {
+        if (wake.stop_requested()) break;
+        const RunVendors v = vendors_of(run);
+        E2EResult r = run_e2e(v, topic, n, domain(), o.duration_s, o.log_dir, wake);
+        if (const FloorResult* f = floor_of(floors, v)) r.floor_rtt_p50_us = us(f->rtt.percentile(0.5));
+        const double skel_rate = r.rate_per_subject_hz * static_cast<double>(r.subjects_seen);
+        fmt::print("  {:<26} {:<6} {:4} {:9.0f} {:9.0f} {:9.0f} {:7.2f} {:6} {:6.1f} {:8.1f}{}{}\n", r.label,
+                   name(topic), n, n * 15 * 40.0, r.load_rate, skel_rate, r.rate_per_subject_hz, r.missing,
+                   r.fusion_cpu_percent, r.fusion.peak_rss_mb, r.error.empty() ? "" : "  ! ", r.error);
+        std::fflush(stdout);
+        all_ok &= r.error.empty();
+        results.push_back(std::move(r));
+      }
     }
   }
   fmt::print("\nLatency per stage, p50 / p99 [µs] (the completing sample's path: receive = its DDS hop into the\n"
              "fusion, queue = callback → fusion loop, solve, write, skeleton hop = fusion write → reader)\n");
-  fmt::print("  {:<26} {:>4} {:>13} {:>13} {:>6} {:>13} {:>11} {:>11} {:>11} {:>13}\n", "imu→fusion→reader", "subj",
+  fmt::print("  {:<26} {:<6} {:>4} {:>13} {:>13} {:>6} {:>13} {:>11} {:>11} {:>11} {:>13}\n", "imu→fusion→reader", "topic", "subj",
              "from first", "completing", "×floor", "receive", "queue", "solve", "write", "skeleton hop");
   auto pair = [](double a, double b) { return fmt::format("{:.0f}/{:.0f}", a, b); };
   for (const auto& r : results) {
@@ -576,7 +610,7 @@ int run_bench(const BenchOptions& o) {
       return it == r.fusion_stages.end() ? std::string("-") : pair(it->second.p50_us, it->second.p99_us);
     };
     const double comp50 = us(r.latency_completing.percentile(0.5));
-    fmt::print("  {:<26} {:4} {:>13} {:>13} {:>6.2f} {:>13} {:>11} {:>11} {:>11} {:>13}\n", r.label, r.subjects,
+    fmt::print("  {:<26} {:<6} {:4} {:>13} {:>13} {:>6.2f} {:>13} {:>11} {:>11} {:>11} {:>13}\n", r.label, name(r.topic), r.subjects,
                pair(us(r.latency.percentile(0.5)), us(r.latency.percentile(0.99))),
                pair(comp50, us(r.latency_completing.percentile(0.99))),
                r.floor_rtt_p50_us > 0 ? comp50 / r.floor_rtt_p50_us : 0.0, st("receive"), st("queue"), st("solve"),
@@ -617,12 +651,18 @@ void register_bench(CLI::App& app, int& exit_code) {
   sub->add_option("--subjects", o->subjects, "Comma-separated subject counts")
       ->delimiter(',')
       ->check(CLI::Range(1, 1000))
-      ->default_str("1,10,100");
+      ->default_str("1,10,100,200");
   enum_names(sub->add_option("--runs", o->runs,
                              "Comma-separated runs: fastdds, cyclone (all three processes on that vendor), cross "
                              "(Fast DDS IMU → Cyclone fusion → Fast DDS reader), cross2 (the reverse)")
                  ->delimiter(','),
              kBenchRunNames, "fastdds,cyclone,cross");
+  enum_names(sub->add_option("--topics", o->topics,
+                             "Comma-separated: sensor (one ImuSample per sensor on twistmocap/imu, as IMU nodes "
+                             "publish), hub (one ImuHubSample of all 15 sensors per subject and tick on "
+                             "twistmocap/imu_hub, as a body-worn hub does)")
+                 ->delimiter(','),
+             kBenchTopicNames, "sensor,hub");
   sub->add_option("--duration", o->duration_s, "Measured seconds per run (after 1 s warm-up)")
       ->check(CLI::Range(1.0, 3600.0))
       ->capture_default_str();
@@ -647,6 +687,7 @@ void register_bench(CLI::App& app, int& exit_code) {
   load->add_option("--domain", h->domain)->required();
   load->add_option("--subjects", h->subjects)->check(CLI::Range(1, 1000));
   load->add_option("--duration", h->duration_s);
+  load->add_flag("--hub", h->hub);
   load->callback([h, &exit_code] { exit_code = guarded("bench-load", [&] { return run_load(*h); }); });
   auto* pong = app.add_subcommand("bench-pong", "bench helper: echoes pings")->group("");
   add_vendor_option(*pong, "--dds", h->vendor, "DDS vendor")->required();
