@@ -5,6 +5,7 @@
 #include <numbers>
 
 #include "twistmocap/core/angles/cardan.hpp"
+#include "twistmocap/core/angles/fast_atan2.hpp"
 #include "twistmocap/core/angles/isb.hpp"
 #include "twistmocap/core/lie/units.hpp"
 
@@ -23,14 +24,18 @@ double wrap(double a) {
 /// and the sagittal mirror only permute and negate entries: R_isb(i, j) = t_i t_j R(π_i, π_j),
 /// π = (x, z, y); t = (1, 1, −1) without mirroring and (1, 1, 1) with it (the mirror's −y cancels
 /// the ISB Z = −y). The round-trip tests check it against the definition (isb_rotation uses it).
-Eigen::Matrix3d isb_matrix(const Eigen::Quaterniond& q, Side side) {
-  const Eigen::Matrix3d R = Eigen::Quaterniond(q.coeffs() * (1.0 / q.norm())).toRotationMatrix();
+Eigen::Matrix3d isb_matrix(const Eigen::Matrix3d& R, Side side) {
   const double t = side == Side::Left ? 1.0 : -1.0;
   Eigen::Matrix3d out;
   out << R(0, 0), R(0, 2), t * R(0, 1),  //
       R(2, 0), R(2, 2), t * R(2, 1),     //
       t * R(1, 0), t * R(1, 2), R(1, 1);
   return out;
+}
+
+/// The rotation matrix of q/|q|.
+Eigen::Matrix3d unit_rotation_matrix(const Eigen::Quaterniond& q) {
+  return Eigen::Quaterniond(q.coeffs() * (1.0 / q.norm())).toRotationMatrix();
 }
 
 /// A Z-X-Y joint: clinical angle k = sign[k] · Cardan angle k (right-hand rule about the ISB
@@ -47,11 +52,33 @@ struct Triple {
   bool lock;
 };
 
-Triple zxy_angles(const Eigen::Quaterniond& q, Side side, const ZxySigns& s, const IsbParams& p) {
-  const Eigen::Matrix3d R = isb_matrix(q, side);
-  const CardanAngles g =
-      decompose(CardanSequence::ZXY, R, p.gimbal_lock_margin_deg * kRadPerDeg, LockConvention::ThirdZero);
+Triple zxy_triple(const CardanAngles& g, const ZxySigns& s) {
   return {s.first * g.first * kDegPerRad, s.second * g.second * kDegPerRad, s.third * g.third * kDegPerRad, g.gimbal_lock};
+}
+
+Triple zxy_angles(const Eigen::Quaterniond& q, Side side, const ZxySigns& s, const IsbParams& p) {
+  const Eigen::Matrix3d R = isb_matrix(unit_rotation_matrix(q), side);
+  return zxy_triple(
+      decompose(CardanSequence::ZXY, R, p.gimbal_lock_margin_deg * kRadPerDeg, LockConvention::ThirdZero), s);
+}
+
+// Humerothoracic Y-X-Y (Wu 2005): R = Ry(plane) · Rx(−elevation) · Ry(axial). ISB's elevation
+// is a negative rotation about X (right-hand rule, right side), so we take the b ≤ 0 branch of
+// the Euler decomposition: (a, b, c) ≡ (a + π, −b, c + π).
+ShoulderAngles shoulder_from_cardan(const CardanAngles& g) {
+  ShoulderAngles out;
+  out.elevation_deg = g.second * kDegPerRad;
+  out.gimbal_lock = g.gimbal_lock;
+  if (g.gimbal_lock) {
+    // Plane of elevation undefined: 0 by convention; the whole turn about the long axis is
+    // axial rotation. Both branches agree on it: R ≈ Ry(plane ± axial) Rx(0 | ∓180°).
+    out.plane_of_elevation_deg = 0.0;
+    out.internal_rotation_deg = g.third * kDegPerRad;
+  } else {
+    out.plane_of_elevation_deg = wrap(g.first + std::numbers::pi) * kDegPerRad;
+    out.internal_rotation_deg = wrap(g.third + std::numbers::pi) * kDegPerRad;
+  }
+  return out;
 }
 
 Eigen::Quaterniond zxy_rotation(double a_deg, double b_deg, double c_deg, Side side, const ZxySigns& s) {
@@ -74,8 +101,6 @@ KneeAngles to(const Triple& t) { return {t.a, t.b, t.c, t.lock}; }
 template <>
 AnkleAngles to(const Triple& t) { return {t.a, t.b, t.c, t.lock}; }
 
-const Eigen::Quaterniond& rot(const JointRotations& r, JointId j) { return r[index(j)]; }
-
 }  // namespace
 
 SpineAngles spine_angles(const Eigen::Quaterniond& q, const IsbParams& p) {
@@ -97,26 +122,10 @@ AnkleAngles ankle_angles(const Eigen::Quaterniond& q, Side side, const IsbParams
   return to<AnkleAngles>(zxy_angles(q, side, kDirect, p));
 }
 
-// Humerothoracic Y-X-Y (Wu 2005): R = Ry(plane) · Rx(−elevation) · Ry(axial). ISB's elevation
-// is a negative rotation about X (right-hand rule, right side), so we take the b ≤ 0 branch of
-// the Euler decomposition: (a, b, c) ≡ (a + π, −b, c + π).
 ShoulderAngles shoulder_angles(const Eigen::Quaterniond& q, Side side, const IsbParams& p) {
-  const Eigen::Matrix3d R = isb_matrix(q, side);
-  const CardanAngles g =
-      decompose(CardanSequence::YXY, R, p.gimbal_lock_margin_deg * kRadPerDeg, LockConvention::FirstZero);
-  ShoulderAngles out;
-  out.elevation_deg = g.second * kDegPerRad;
-  out.gimbal_lock = g.gimbal_lock;
-  if (g.gimbal_lock) {
-    // Plane of elevation undefined: 0 by convention; the whole turn about the long axis is
-    // axial rotation. Both branches agree on it: R ≈ Ry(plane ± axial) Rx(0 | ∓180°).
-    out.plane_of_elevation_deg = 0.0;
-    out.internal_rotation_deg = g.third * kDegPerRad;
-  } else {
-    out.plane_of_elevation_deg = wrap(g.first + std::numbers::pi) * kDegPerRad;
-    out.internal_rotation_deg = wrap(g.third + std::numbers::pi) * kDegPerRad;
-  }
-  return out;
+  const Eigen::Matrix3d R = isb_matrix(unit_rotation_matrix(q), side);
+  return shoulder_from_cardan(
+      decompose(CardanSequence::YXY, R, p.gimbal_lock_margin_deg * kRadPerDeg, LockConvention::FirstZero));
 }
 
 Eigen::Quaterniond isb_rotation(const ShoulderAngles& a, Side side) {
@@ -144,25 +153,87 @@ Eigen::Quaterniond isb_rotation(const AnkleAngles& a, Side side) {
   return zxy_rotation(a.dorsiflexion_deg, a.inversion_deg, a.internal_rotation_deg, side, kDirect);
 }
 
-IsbAngles isb_angles(const JointRotations& r, const IsbParams& p) {
+namespace {
+
+// One frame's angles with every atan2 in one fast_atan2_batch: joint j's b, a, c (cardan.hpp
+// order) in slots 3j … 3j+2, then the elbows' and knees' long-axis angles. The shoulders'
+// inter-segment angle is their ISB elevation: the same atan2 of the same numbers (|R z × z|, R z · z
+// in ISB axes: the Y axis is our z), so it is not computed twice.
+constexpr std::size_t kLongAxisSlot = 3 * kJointCount;
+constexpr std::array<JointId, 4> kLongAxisJoints = {JointId::LeftElbow, JointId::RightElbow, JointId::LeftKnee,
+                                                    JointId::RightKnee};
+constexpr std::size_t kSlots = kLongAxisSlot + kLongAxisJoints.size();
+
+CardanSequence sequence(JointId j) {
+  return j == JointId::LeftShoulder || j == JointId::RightShoulder ? CardanSequence::YXY : CardanSequence::ZXY;
+}
+
+void isb_batch(const JointRotationMatrices& rot, const IsbParams& p, IsbAngles& a, InterSegmentAngles* inter) {
+  std::array<Eigen::Matrix3d, kJointCount> R;
+  std::array<double, kJointCount> numeric;
+  std::array<double, kSlots> y, x, v;
+  for (std::size_t j = 0; j < kJointCount; ++j) {
+    const auto jid = static_cast<JointId>(j);
+    R[j] = isb_matrix(rot[j], side(child(jid)));
+    numeric[j] = cardan_atan2_arguments(sequence(jid), R[j], std::span<double, 3>(&y[3 * j], 3),
+                                        std::span<double, 3>(&x[3 * j], 3));
+  }
+  std::size_t n = 3 * kJointCount;
+  if (inter) {
+    // long_axis_angle_deg(): atan2(|z × R z|, z · R z), R z = the third column.
+    for (const JointId j : kLongAxisJoints) {
+      const Eigen::Matrix3d& m = rot[index(j)];
+      y[n] = std::sqrt(m(0, 2) * m(0, 2) + m(1, 2) * m(1, 2));
+      x[n] = m(2, 2);
+      ++n;
+    }
+  }
+  fast_atan2_batch(std::span(y.data(), n), std::span(x.data(), n), std::span(v.data(), n));
+
+  const double margin = p.gimbal_lock_margin_deg * kRadPerDeg;
+  auto cardan = [&](JointId j, LockConvention c) {
+    const std::size_t i = index(j);
+    return cardan_angles(sequence(j), R[i], numeric[i], std::span<const double, 3>(&v[3 * i], 3), margin, c);
+  };
+  auto zxy = [&](JointId j, const ZxySigns& s) { return zxy_triple(cardan(j, LockConvention::ThirdZero), s); };
   using J = JointId;
-  constexpr Side L = Side::Left, R = Side::Right;
+  a.waist = to<SpineAngles>(zxy(J::Waist, kSpine));
+  a.neck = to<SpineAngles>(zxy(J::Neck, kSpine));
+  a.left_shoulder = shoulder_from_cardan(cardan(J::LeftShoulder, LockConvention::FirstZero));
+  a.right_shoulder = shoulder_from_cardan(cardan(J::RightShoulder, LockConvention::FirstZero));
+  a.left_elbow = to<ElbowAngles>(zxy(J::LeftElbow, kDirect));
+  a.right_elbow = to<ElbowAngles>(zxy(J::RightElbow, kDirect));
+  a.left_wrist = to<WristAngles>(zxy(J::LeftWrist, kDirect));
+  a.right_wrist = to<WristAngles>(zxy(J::RightWrist, kDirect));
+  a.left_hip = to<HipAngles>(zxy(J::LeftHip, kDirect));
+  a.right_hip = to<HipAngles>(zxy(J::RightHip, kDirect));
+  a.left_knee = to<KneeAngles>(zxy(J::LeftKnee, kKnee));
+  a.right_knee = to<KneeAngles>(zxy(J::RightKnee, kKnee));
+  a.left_ankle = to<AnkleAngles>(zxy(J::LeftAnkle, kDirect));
+  a.right_ankle = to<AnkleAngles>(zxy(J::RightAnkle, kDirect));
+  if (inter) {
+    inter->left_shoulder_deg = a.left_shoulder.elevation_deg;
+    inter->right_shoulder_deg = a.right_shoulder.elevation_deg;
+    inter->left_elbow_deg = v[kLongAxisSlot + 0] * kDegPerRad;
+    inter->right_elbow_deg = v[kLongAxisSlot + 1] * kDegPerRad;
+    inter->left_knee_deg = v[kLongAxisSlot + 2] * kDegPerRad;
+    inter->right_knee_deg = v[kLongAxisSlot + 3] * kDegPerRad;
+  }
+}
+
+}  // namespace
+
+IsbAngles isb_angles(const JointRotations& r, const IsbParams& p) {
+  JointRotationMatrices m;
+  for (std::size_t j = 0; j < kJointCount; ++j) m[j] = unit_rotation_matrix(r[j]);
   IsbAngles a;
-  a.waist = spine_angles(rot(r, J::Waist), p);
-  a.neck = spine_angles(rot(r, J::Neck), p);
-  a.left_shoulder = shoulder_angles(rot(r, J::LeftShoulder), L, p);
-  a.right_shoulder = shoulder_angles(rot(r, J::RightShoulder), R, p);
-  a.left_elbow = elbow_angles(rot(r, J::LeftElbow), L, p);
-  a.right_elbow = elbow_angles(rot(r, J::RightElbow), R, p);
-  a.left_wrist = wrist_angles(rot(r, J::LeftWrist), L, p);
-  a.right_wrist = wrist_angles(rot(r, J::RightWrist), R, p);
-  a.left_hip = hip_angles(rot(r, J::LeftHip), L, p);
-  a.right_hip = hip_angles(rot(r, J::RightHip), R, p);
-  a.left_knee = knee_angles(rot(r, J::LeftKnee), L, p);
-  a.right_knee = knee_angles(rot(r, J::RightKnee), R, p);
-  a.left_ankle = ankle_angles(rot(r, J::LeftAnkle), L, p);
-  a.right_ankle = ankle_angles(rot(r, J::RightAnkle), R, p);
+  isb_batch(m, p, a, nullptr);
   return a;
+}
+
+void frame_angles(const JointRotationMatrices& parent_R_child, const IsbParams& p, IsbAngles& isb,
+                  InterSegmentAngles& inter_segment) {
+  isb_batch(parent_R_child, p, isb, &inter_segment);
 }
 
 JointRotations isb_pose(const IsbAngles& a) {

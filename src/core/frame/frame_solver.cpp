@@ -6,8 +6,8 @@
 #include <string>
 
 #include "twistmocap/core/kinematics/anthropometry.hpp"
+#include "twistmocap/core/angles/joint_angles.hpp"
 #include "twistmocap/core/kinematics/forward_kinematics.hpp"
-#include "twistmocap/core/angles/inter_segment_angles.hpp"
 
 namespace twistmocap {
 namespace {
@@ -17,6 +17,17 @@ bool finite(const Eigen::Quaterniond& q) { return q.coeffs().allFinite(); }
 bool usable(const SensorCalibration& c) {
   return finite(c.sensor_R_segment) && finite(c.world_R_earth) && c.sensor_R_segment.norm() > 0.5 &&
          c.world_R_earth.norm() > 0.5;
+}
+
+/// The 4×4 matrix M with (a · q · b).coeffs() = M · q.coeffs() (Eigen order x, y, z, w): the
+/// product is linear in q, so column k is a · e_k · b for the k-th unit quaternion e_k.
+Eigen::Matrix4d sandwich_matrix(const Eigen::Quaterniond& a, const Eigen::Quaterniond& b) {
+  Eigen::Matrix4d M;
+  for (int k = 0; k < 4; ++k) {
+    Eigen::Quaterniond e(Eigen::Vector4d::Unit(k));
+    M.col(k) = (a * e * b).coeffs();
+  }
+  return M;
 }
 
 }  // namespace
@@ -32,8 +43,19 @@ FrameSolver::FrameSolver(const BodyModel& model, const SensorMap& sensors, const
     if (calibrated_[s]) {
       c->sensor_R_segment.normalize();
       c->world_R_earth.normalize();
+      mount_[s] = sandwich_matrix(c->world_R_earth, c->sensor_R_segment);
     }
+    mapped_[s] = sensor.has_value();
+    sensor_on_[s] = sensor.value_or(0);
+    unread_reason_[s] = !sensor ? Reason::NoSensor : calibrated_[s] ? Reason::NoReading : Reason::NotCalibrated;
   }
+}
+
+std::size_t FrameSolver::segment_index(SensorId sensor, std::size_t hint) const {
+  if (hint < kSegmentCount && mapped_[hint] && sensor_on_[hint] == sensor) return hint;
+  for (std::size_t s = 0; s < kSegmentCount; ++s)
+    if (mapped_[s] && sensor_on_[s] == sensor) return s;
+  return kSegmentCount;
 }
 
 SkeletonFrame FrameSolver::solve(std::int64_t stamp_ns, std::span<const SensorReading> readings) const {
@@ -47,22 +69,18 @@ void FrameSolver::solve(std::int64_t stamp_ns, std::span<const SensorReading> re
   out.rejected.clear();
 
   // 1. Per segment, what we know before looking at readings.
-  std::array<Reason, kSegmentCount> reason;
+  std::array<Reason, kSegmentCount> reason = unread_reason_;
   std::array<bool, kSegmentCount> seen{}, measured{};
   std::array<Eigen::Quaterniond, kSegmentCount> world_R;
-  for (std::size_t s = 0; s < kSegmentCount; ++s) {
-    const bool has_sensor = sensors_.sensor_on(static_cast<SegmentId>(s)).has_value();
-    reason[s] = !has_sensor ? Reason::NoSensor : calibrated_[s] ? Reason::NoReading : Reason::NotCalibrated;
-  }
 
   // 2. Validate each reading; world_R_segment = world_R_earth · earth_R_sensor · sensor_R_segment (eq. 4).
-  for (const SensorReading& r : readings) {
-    const auto seg = sensors_.segment_of(r.sensor);
-    if (!seg) {
+  for (std::size_t i = 0; i < readings.size(); ++i) {
+    const SensorReading& r = readings[i];
+    const std::size_t s = segment_index(r.sensor, i);
+    if (s == kSegmentCount) {
       out.rejected.push(r.sensor, Reason::UnknownSensor);
       continue;
     }
-    const std::size_t s = index(*seg);
     if (seen[s]) {
       out.rejected.push(r.sensor, Reason::DuplicateReading);
       continue;
@@ -79,9 +97,9 @@ void FrameSolver::solve(std::int64_t stamp_ns, std::span<const SensorReading> re
       out.rejected.push(r.sensor, Reason::NotCalibrated);
       continue;
     }
-    const Eigen::Quaterniond earth_R_sensor = r.earth_R_sensor.normalized();
-    // A product of unit quaternions: unit to rounding, no need to renormalise (nothing accumulates).
-    world_R[s] = Calibration::segment_orientation(*calibration_.segments[s], earth_R_sensor);
+    // The normalised reading through the folded eq. 4 (mount_): an orthogonal map of a unit
+    // quaternion, unit to rounding; nothing accumulates, so no renormalisation.
+    world_R[s].coeffs().noalias() = mount_[s] * (r.earth_R_sensor.coeffs() * (1.0 / r.earth_R_sensor.norm()));
     measured[s] = true;
     reason[s] = Reason::Ok;
   }
@@ -118,11 +136,26 @@ void FrameSolver::solve(std::int64_t stamp_ns, std::span<const SensorReading> re
     out.parent_R_child[index(j)] = world_R[p].conjugate() * world_R[c];
   }
 
-  // 4.–5. Root at the origin, oriented by the pelvis sensor; product-of-exponentials FK.
-  const Kinematics k = forward_kinematics(model_, out.parent_R_child,
-                                          SE3(world_R[kRoot].toRotationMatrix(), Eigen::Vector3d::Zero()));
+  // 4.–5. Root at the origin, oriented by the pelvis sensor; product-of-exponentials FK (eq. 8),
+  // written straight into the frame. Each joint's exp(θ_j ξ̂_j) is built once; its rotation
+  // (parent_R_child as a matrix) is kept for the angles.
+  std::array<SE3, kSegmentCount> prefix;
+  JointRotationMatrices joint_R;
+  prefix[kRoot] = SE3(world_R[kRoot].toRotationMatrix(), Eigen::Vector3d::Zero());
+  seg[kRoot].world_T_segment = prefix[kRoot];
+  for (const JointId j : model_.order) {
+    const JointModel& jm = model_.joints[index(j)];
+    const std::size_t c = index(child(j));
+    const PoeFactor f = poe_factor(prefix[index(jm.parent)], out.parent_R_child[index(j)], jm.centre);
+    joint_R[index(j)] = f.joint_exp.rotation();
+    prefix[c] = f.prefix;
+    seg[c].world_T_segment = SE3(f.prefix.rotation(), f.origin);
+    out.joint_position[index(j)] = f.origin;
+  }
+  for (std::size_t s = 0; s < kSegmentCount; ++s)
+    out.segment_tip[s] = seg[s].world_T_segment * model_.segments[s].tip;
+
   seg[kRoot].position_validity = Validity::Measured;  // at the origin by definition
-  for (std::size_t s = 0; s < kSegmentCount; ++s) seg[s].world_T_segment = k.world_T_segment[s];
   for (JointId j : model_.order) {
     const std::size_t p = index(model_.joint(j).parent), c = index(child(j));
     const Validity pos = worst(seg[p].position_validity, seg[p].validity);
@@ -130,13 +163,10 @@ void FrameSolver::solve(std::int64_t stamp_ns, std::span<const SensorReading> re
     seg[c].position_validity = pos;
     out.angle_validity[index(j)] = worst(seg[p].validity, seg[c].validity);
   }
-  out.joint_position = k.joint_position;
-  out.segment_tip = k.segment_tip;
   for (std::size_t s = 0; s < kSegmentCount; ++s)
     out.segment_tip_validity[s] = worst(seg[s].position_validity, seg[s].validity);
 
-  out.isb = isb_angles(out.parent_R_child, params_.isb);
-  out.inter_segment = inter_segment_angles(out.parent_R_child);
+  frame_angles(joint_R, params_.isb, out.isb, out.inter_segment);
 }
 
 }  // namespace twistmocap

@@ -15,13 +15,10 @@ Kinematics forward_kinematics(const BodyModel& model, const JointRotations& pare
     const std::size_t c = index(child(j));
     // exp(θ_j ξ̂_j) with (θ_j, ω_j) the log map of the joint quaternion and ξ_j = [−ω_j × r_j; ω_j]:
     // eq. 3 evaluated from the quaternion's half-angle terms (se3.hpp), no trigonometry.
-    const SE3 joint_exp = exp_joint_twist(parent_R_child[index(j)], jm.centre);
-    const SE3& parent_prefix = prefix[index(jm.parent)];
-    prefix[c] = parent_prefix * joint_exp;
-    // · g_c(0): the segment frame sits at its proximal joint centre r_j, aligned with the root frame.
-    // exp(θ_j ξ̂_j) fixes r_j (it lies on the joint's axis), so prefix[c] · r_j = parent_prefix · r_j.
-    out.world_T_segment[c] = SE3(prefix[c].rotation(), parent_prefix * jm.centre);
-    out.joint_position[index(j)] = out.world_T_segment[c].translation();
+    const PoeFactor f = poe_factor(prefix[index(jm.parent)], parent_R_child[index(j)], jm.centre);
+    prefix[c] = f.prefix;
+    out.world_T_segment[c] = SE3(f.prefix.rotation(), f.origin);
+    out.joint_position[index(j)] = f.origin;
   }
   for (std::size_t s = 0; s < kSegmentCount; ++s)
     out.segment_tip[s] = out.world_T_segment[s] * model.segments[s].tip;

@@ -4,6 +4,8 @@
 // proximal frame, then the once-rotated, then the twice-rotated frame. Angles in radians.
 // The axis letters are the ISB segment axes (X anterior, Y up, Z right), see isb.hpp.
 
+#include <span>
+
 #include <Eigen/Core>
 
 namespace twistmocap {
@@ -39,5 +41,15 @@ Eigen::Matrix3d compose(CardanSequence seq, const CardanAngles& angles);
 /// compose() reproduces R only to within that margin. Otherwise compose(decompose(R)) == R.
 CardanAngles decompose(CardanSequence seq, const Eigen::Matrix3d& R, double lock_margin_rad = 0.0,
                        LockConvention convention = LockConvention::ThirdZero);
+
+/// decompose() in two halves, so that the atan2 of many rotations can be evaluated together
+/// (fast_atan2_batch): decompose(R) is cardan_angles(R, numeric, {atan2(y[k], x[k])}) with
+/// numeric = cardan_atan2_arguments(R, y, x). The arguments are in the order b, a, c (middle
+/// angle first); `numeric` is |cos b| (ZXY) or |sin b| (YXY), which decides gimbal lock.
+double cardan_atan2_arguments(CardanSequence seq, const Eigen::Matrix3d& R, std::span<double, 3> y,
+                              std::span<double, 3> x);
+CardanAngles cardan_angles(CardanSequence seq, const Eigen::Matrix3d& R, double numeric,
+                           std::span<const double, 3> atan2_values, double lock_margin_rad = 0.0,
+                           LockConvention convention = LockConvention::ThirdZero);
 
 }  // namespace twistmocap

@@ -22,6 +22,7 @@
 
 #include <Eigen/Geometry>
 
+#include "twistmocap/core/angles/inter_segment_angles.hpp"
 #include "twistmocap/core/kinematics/forward_kinematics.hpp"
 #include "twistmocap/core/body/segment.hpp"
 
@@ -112,6 +113,17 @@ AnkleAngles ankle_angles(const Eigen::Quaterniond& tibia_R_foot, Side side, cons
 
 /// All joints (side and kind from the joint id).
 IsbAngles isb_angles(const JointRotations& parent_R_child, const IsbParams& p = {});
+
+/// parent_R_child of every joint as a rotation matrix (our axes, orthonormal), as forward
+/// kinematics builds them.
+using JointRotationMatrices = std::array<Eigen::Matrix3d, kJointCount>;
+
+/// isb_angles() and inter_segment_angles() of one frame together, from the joint rotation
+/// matrices the frame already has: all atan2 of the frame in one fast_atan2_batch, and each
+/// shoulder's inter-segment angle taken from its ISB elevation (the same angle between the long
+/// axes, from the same numbers). Equal to the quaternion-based functions to rounding.
+void frame_angles(const JointRotationMatrices& parent_R_child, const IsbParams& p, IsbAngles& isb,
+                  InterSegmentAngles& inter_segment);
 
 // Angles → parent_R_child (the exact inverse away from gimbal lock; `gimbal_lock` is ignored).
 Eigen::Quaterniond isb_rotation(const SpineAngles& a);

@@ -11,8 +11,14 @@
 //      orientation is unknown: the pelvis is Invalid (placeholder: identity), so are every
 //      position that depends on it and the waist and hip angles; segments with their own
 //      readings keep their (absolute, still correct) orientations.
-//   5. forward_kinematics() (product of exponentials), then ISB and inter-segment angles.
+//   5. forward kinematics (product of exponentials, poe_factor), then ISB and inter-segment angles
+//      from the rotation matrices the exponentials built (frame_angles).
 // Never throws for bad readings and never allocates in solve(frame&).
+//
+// What is constant per calibration is done once, in the constructor: each segment's eq. 4 is
+// linear in earth_R_sensor, so world_R_earth · (·) · sensor_R_segment is kept as one 4×4
+// matrix acting on the quaternion's coefficients, and each segment's reason when it has no
+// reading is known beforehand.
 
 #include <cstdint>
 #include <span>
@@ -63,6 +69,18 @@ class FrameSolver {
   Calibration calibration_;
   FrameSolverParams params_;
   std::array<bool, kSegmentCount> calibrated_{};  ///< sensor mapped and a usable calibration for it
+  /// world_R_segment.coeffs() = mount_[s] · earth_R_sensor.coeffs() for a unit reading (eq. 4):
+  /// L(world_R_earth) · R(sensor_R_segment), the two quaternion products as one matrix.
+  std::array<Eigen::Matrix4d, kSegmentCount> mount_{};
+  /// Why a segment is not Measured before any reading is seen: NoSensor, NotCalibrated or NoReading.
+  std::array<Reason, kSegmentCount> unread_reason_{};
+  /// The map's sensor on each segment (mapped_[s] false: none), for a lookup without calls.
+  std::array<SensorId, kSegmentCount> sensor_on_{};
+  std::array<bool, kSegmentCount> mapped_{};
+
+  /// Index of the segment `sensor` is on, or kSegmentCount when it is not in the map. `hint`:
+  /// the segment to try first (readings usually come in segment order).
+  std::size_t segment_index(SensorId sensor, std::size_t hint) const;
 };
 
 }  // namespace twistmocap

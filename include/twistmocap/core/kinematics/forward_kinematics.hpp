@@ -24,6 +24,23 @@ struct Kinematics {
   std::array<Eigen::Vector3d, kSegmentCount> segment_tip;   ///< distal ends in the world frame [m]
 };
 
+/// One factor of the product (eq. 8) for joint j, which moves segment c, child of p:
+///   prefix_c = prefix_p · exp(θ_j ξ̂_j),   world_T_c = prefix_c · g_c(0) = (R_c, prefix_p · r_j),
+/// where exp(θ_j ξ̂_j) = exp_joint_twist(q_j, r_j) (eq. 3 in closed form, se3.hpp) and g_c(0) = (I, r_j):
+/// the segment frame sits at its proximal joint centre, aligned with the root frame in the
+/// reference pose, and exp(θ_j ξ̂_j) fixes r_j (it lies on the joint's axis).
+struct PoeFactor {
+  SE3 joint_exp;  ///< exp(θ_j ξ̂_j); its rotation is parent_R_child as a matrix
+  SE3 prefix;     ///< prefix_c
+  Eigen::Vector3d origin;  ///< translation of world_T_c: the joint centre in the world
+};
+inline PoeFactor poe_factor(const SE3& parent_prefix, const Eigen::Quaterniond& parent_R_child,
+                            const Eigen::Vector3d& centre) {
+  PoeFactor f{exp_joint_twist(parent_R_child, centre), SE3(), parent_prefix * centre};
+  f.prefix = parent_prefix * f.joint_exp;
+  return f;
+}
+
 /// PoE forward kinematics. world_T_root places the root (pelvis) in the world.
 /// Joint rotations need not be exactly unit (the rotation of q/|q| is used) but must be finite and
 /// non-zero; that is not checked here (the per-frame API rejects such readings before).
