@@ -3,4 +3,4 @@ target_sources(twistmocap_core PRIVATE cardan.cpp fast_atan2.cpp joint_angles.cp
 # The batched atan2's selects are only if-converted (and the loop vectorised) when the compiler
 # may assume FP exceptions are not observed. This changes no result (IEEE arithmetic and
 # rounding stay as they are, unlike -ffast-math), and nothing in the project reads FP flags.
-set_source_files_properties(fast_atan2.cpp PROPERTIES COMPILE_OPTIONS "-fno-trapping-math")
+set_source_files_properties(fast_atan2.cpp TARGET_DIRECTORY twistmocap_core PROPERTIES COMPILE_OPTIONS "-fno-trapping-math")

@@ -139,21 +139,23 @@ void FrameSolver::solve(std::int64_t stamp_ns, std::span<const SensorReading> re
   // 4.–5. Root at the origin, oriented by the pelvis sensor; product-of-exponentials FK (eq. 8),
   // written straight into the frame. Each joint's exp(θ_j ξ̂_j) is built once; its rotation
   // (parent_R_child as a matrix) is kept for the angles.
-  std::array<SE3, kSegmentCount> prefix;
+  std::array<PoePrefix, kSegmentCount> prefix;
+  std::array<Eigen::Vector3d, kSegmentCount> origin;
   JointRotationMatrices joint_R;
-  prefix[kRoot] = SE3(world_R[kRoot].toRotationMatrix(), Eigen::Vector3d::Zero());
-  seg[kRoot].world_T_segment = prefix[kRoot];
+  prefix[kRoot] = {world_R[kRoot].toRotationMatrix(), Eigen::Vector3d::Zero()};
+  origin[kRoot].setZero();
   for (const JointId j : model_.order) {
     const JointModel& jm = model_.joints[index(j)];
     const std::size_t c = index(child(j));
-    const PoeFactor f = poe_factor(prefix[index(jm.parent)], out.parent_R_child[index(j)], jm.centre);
-    joint_R[index(j)] = f.joint_exp.rotation();
-    prefix[c] = f.prefix;
-    seg[c].world_T_segment = SE3(f.prefix.rotation(), f.origin);
-    out.joint_position[index(j)] = f.origin;
+    poe_factor(prefix[index(jm.parent)], out.parent_R_child[index(j)], jm.centre, prefix[c], origin[c],
+               joint_R[index(j)]);
+    out.joint_position[index(j)] = origin[c];
   }
-  for (std::size_t s = 0; s < kSegmentCount; ++s)
-    out.segment_tip[s] = seg[s].world_T_segment * model_.segments[s].tip;
+  // The segment frames once the loop's stores have settled (see poe_factor).
+  for (std::size_t s = 0; s < kSegmentCount; ++s) {
+    seg[s].world_T_segment = SE3(prefix[s].R, origin[s]);
+    out.segment_tip[s] = prefix[s].R * model_.segments[s].tip + origin[s];
+  }
 
   seg[kRoot].position_validity = Validity::Measured;  // at the origin by definition
   for (JointId j : model_.order) {

@@ -81,11 +81,17 @@ inline SE3 exp_joint_twist(const Eigen::Quaterniond& q, const Eigen::Vector3d& r
   const double kx = k * x, ky = k * y, kz = k * z;
   const double wx = w * kx, wy = w * ky, wz = w * kz, xx = x * kx, xy = x * ky, xz = x * kz;
   const double yy = y * ky, yz = y * kz, zz = z * kz;
+  const double r00 = 1.0 - (yy + zz), r01 = xy - wz, r02 = xz + wy;
+  const double r10 = xy + wz, r11 = 1.0 - (xx + zz), r12 = yz - wx;
+  const double r20 = xz - wy, r21 = yz + wx, r22 = 1.0 - (xx + yy);
   Eigen::Matrix3d R;
-  R << 1.0 - (yy + zz), xy - wz, xz + wy,
-       xy + wz, 1.0 - (xx + zz), yz - wx,
-       xz - wy, yz + wx, 1.0 - (xx + yy);
-  return SE3(R, r - R * r);
+  R << r00, r01, r02, r10, r11, r12, r20, r21, r22;
+  // (I − R) r from the scalars, not as R * r: Eigen would reload R's just-stored entries as
+  // 16-byte packets, which stalls store forwarding (a third of the frame's FK time).
+  const double px = r.x(), py = r.y(), pz = r.z();
+  const Eigen::Vector3d t(px - (r00 * px + r01 * py + r02 * pz), py - (r10 * px + r11 * py + r12 * pz),
+                          pz - (r20 * px + r21 * py + r22 * pz));
+  return SE3(R, t);
 }
 
 }  // namespace twistmocap
