@@ -1,2 +1,3 @@
 # unit tests: frame
 twistmocap_unit_test(test_frame_solver SOURCES test_frame_solver.cpp LIBS twistmocap_core)
+twistmocap_unit_test(test_frame_solver_reference SOURCES test_frame_solver_reference.cpp LIBS twistmocap_core)
