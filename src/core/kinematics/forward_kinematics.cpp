@@ -7,16 +7,18 @@ Kinematics forward_kinematics(const BodyModel& model, const JointRotations& pare
   // Fixed-size arrays on the stack: no allocation per call.
   std::array<PoePrefix, kSegmentCount> prefix;
   std::array<Eigen::Vector3d, kSegmentCount> origin;
-  Eigen::Matrix3d joint_R;
+  // exp(θ_j ξ̂_j) with (θ_j, ω_j) the log map of the joint quaternion and ξ_j = [−ω_j × r_j; ω_j]:
+  // eq. 3 evaluated from the quaternion's half-angle terms (se3.hpp), no trigonometry. All of
+  // them first (they are independent), then the products along the tree (poe_factor).
+  std::array<SE3, kJointCount> joint_exp;
+  for (std::size_t j = 0; j < kJointCount; ++j) joint_exp[j] = exp_joint_twist(parent_R_child[j], model.joints[j].centre);
   constexpr std::size_t kRoot = index(SegmentId::Pelvis);
   prefix[kRoot] = {world_T_root.rotation(), world_T_root.translation()};
   origin[kRoot] = world_T_root.translation();
   for (const JointId j : model.order) {
     const JointModel& jm = model.joints[index(j)];
     const std::size_t c = index(child(j));
-    // exp(θ_j ξ̂_j) with (θ_j, ω_j) the log map of the joint quaternion and ξ_j = [−ω_j × r_j; ω_j]:
-    // eq. 3 evaluated from the quaternion's half-angle terms (se3.hpp), no trigonometry.
-    poe_factor(prefix[index(jm.parent)], parent_R_child[index(j)], jm.centre, prefix[c], origin[c], joint_R);
+    poe_factor(prefix[index(jm.parent)], joint_exp[index(j)], jm.centre, prefix[c], origin[c]);
     out.joint_position[index(j)] = origin[c];
   }
   // The segment frames once the loop's stores have settled (see poe_factor).

@@ -33,25 +33,28 @@ struct PoePrefix {
 
 /// One factor of the product (eq. 8) for joint j, which moves segment c, child of p:
 ///   prefix_c = prefix_p · exp(θ_j ξ̂_j),   world_T_c = prefix_c · g_c(0) = (R_c, prefix_p · r_j),
-/// where exp(θ_j ξ̂_j) = exp_joint_twist(q_j, r_j) (eq. 3 in closed form, se3.hpp) and g_c(0) = (I, r_j):
-/// the segment frame sits at its proximal joint centre, aligned with the root frame in the
-/// reference pose, and exp(θ_j ξ̂_j) fixes r_j (it lies on the joint's axis). Writes prefix_c,
-/// the origin of world_T_c (the joint centre in the world) and joint_R, the rotation of
-/// exp(θ_j ξ̂_j) (parent_R_child as a matrix, for whoever needs it next: the joint angles).
-/// The products are written out on scalars: Eigen's packet loads of a matrix stored a moment
-/// ago as scalars stall store forwarding, which cost a third of the frame's FK time.
-inline void poe_factor(const PoePrefix& parent, const Eigen::Quaterniond& parent_R_child, const Eigen::Vector3d& centre,
-                       PoePrefix& child, Eigen::Vector3d& origin, Eigen::Matrix3d& joint_R) {
-  const SE3 e = exp_joint_twist(parent_R_child, centre);
-  const Eigen::Matrix3d& A = parent.R;
-  const Eigen::Matrix3d& B = e.rotation();
-  const Eigen::Vector3d& te = e.translation();
+/// where joint_exp = exp(θ_j ξ̂_j) = exp_joint_twist(q_j, r_j) (eq. 3 in closed form, se3.hpp) and
+/// g_c(0) = (I, r_j): the segment frame sits at its proximal joint centre, aligned with the root
+/// frame in the reference pose, and exp(θ_j ξ̂_j) fixes r_j (it lies on the joint's axis).
+/// Writes prefix_c and the origin of world_T_c (the joint centre in the world).
+///
+/// The exponentials do not depend on each other: callers build all of them first and then walk
+/// the tree, so that only these products lie on the chain root → c, and not the exponentials'
+/// divisions. Written out on scalars read into locals: Eigen's packet loads of values stored
+/// a moment ago as scalars stall store forwarding, and parent and child are entries of one
+/// array, so the parent would be reloaded after every store to the child.
+inline void poe_factor(const PoePrefix& parent, const SE3& joint_exp, const Eigen::Vector3d& centre, PoePrefix& child,
+                       Eigen::Vector3d& origin) {
+  double a[3][3], tp[3], b[3][3], te[3], r[3];
   for (int i = 0; i < 3; ++i) {
-    for (int k = 0; k < 3; ++k) child.R(i, k) = A(i, 0) * B(0, k) + A(i, 1) * B(1, k) + A(i, 2) * B(2, k);
-    child.t(i) = (A(i, 0) * te(0) + A(i, 1) * te(1) + A(i, 2) * te(2)) + parent.t(i);
-    origin(i) = (A(i, 0) * centre(0) + A(i, 1) * centre(1) + A(i, 2) * centre(2)) + parent.t(i);
+    for (int k = 0; k < 3; ++k) a[i][k] = parent.R(i, k), b[i][k] = joint_exp.rotation()(i, k);
+    tp[i] = parent.t(i), te[i] = joint_exp.translation()(i), r[i] = centre(i);
   }
-  joint_R = B;
+  for (int i = 0; i < 3; ++i) {
+    for (int k = 0; k < 3; ++k) child.R(i, k) = a[i][0] * b[0][k] + a[i][1] * b[1][k] + a[i][2] * b[2][k];
+    child.t(i) = (a[i][0] * te[0] + a[i][1] * te[1] + a[i][2] * te[2]) + tp[i];
+    origin(i) = (a[i][0] * r[0] + a[i][1] * r[1] + a[i][2] * r[2]) + tp[i];
+  }
 }
 
 /// PoE forward kinematics. world_T_root places the root (pelvis) in the world.
