@@ -105,7 +105,8 @@ void FrameSolver::solve(std::int64_t stamp_ns, std::span<const SensorReading> re
   }
 
   // 3. Orientations from the root outwards; unmeasured segments follow their parent.
-  std::array<SE3, kJointCount> joint_exp;
+  JointRotationMatrices joint_R;  // with joint_t: exp(θ_j ξ̂_j) of every joint
+  std::array<Eigen::Vector3d, kJointCount> joint_t;
   auto bad = [&](std::size_t s) { return reason[s] == Reason::NonFinite || reason[s] == Reason::NonUnit; };
   auto& seg = out.segments;
   constexpr std::size_t kRoot = index(SegmentId::Pelvis);
@@ -137,7 +138,7 @@ void FrameSolver::solve(std::int64_t stamp_ns, std::span<const SensorReading> re
     out.parent_R_child[index(j)] = world_R[p].conjugate() * world_R[c];
     // exp(θ_j ξ̂_j) (eq. 3 in closed form, se3.hpp), the factor of the product below; its
     // rotation is parent_R_child as a matrix, which the angles use too.
-    joint_exp[index(j)] = exp_joint_twist(out.parent_R_child[index(j)], model_.joint(j).centre);
+    exp_joint_twist(out.parent_R_child[index(j)], model_.joint(j).centre, joint_R[index(j)], joint_t[index(j)]);
   }
 
   // 4.–5. Root at the origin, oriented by the pelvis sensor; product-of-exponentials FK (eq. 8),
@@ -149,7 +150,7 @@ void FrameSolver::solve(std::int64_t stamp_ns, std::span<const SensorReading> re
   for (const JointId j : model_.order) {
     const JointModel& jm = model_.joints[index(j)];
     const std::size_t c = index(child(j));
-    poe_factor(prefix[index(jm.parent)], joint_exp[index(j)], jm.centre, prefix[c], origin[c]);
+    poe_factor(prefix[index(jm.parent)], joint_R[index(j)], joint_t[index(j)], jm.centre, prefix[c], origin[c]);
     out.joint_position[index(j)] = origin[c];
   }
   // The segment frames once the loop's stores have settled (see poe_factor).
@@ -169,8 +170,6 @@ void FrameSolver::solve(std::int64_t stamp_ns, std::span<const SensorReading> re
   for (std::size_t s = 0; s < kSegmentCount; ++s)
     out.segment_tip_validity[s] = worst(seg[s].position_validity, seg[s].validity);
 
-  JointRotationMatrices joint_R;
-  for (std::size_t j = 0; j < kJointCount; ++j) joint_R[j] = joint_exp[j].rotation();
   frame_angles(joint_R, params_.isb, out.isb, out.inter_segment);
 }
 

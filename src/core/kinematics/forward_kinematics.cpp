@@ -10,15 +10,17 @@ Kinematics forward_kinematics(const BodyModel& model, const JointRotations& pare
   // exp(θ_j ξ̂_j) with (θ_j, ω_j) the log map of the joint quaternion and ξ_j = [−ω_j × r_j; ω_j]:
   // eq. 3 evaluated from the quaternion's half-angle terms (se3.hpp), no trigonometry. All of
   // them first (they are independent), then the products along the tree (poe_factor).
-  std::array<SE3, kJointCount> joint_exp;
-  for (std::size_t j = 0; j < kJointCount; ++j) joint_exp[j] = exp_joint_twist(parent_R_child[j], model.joints[j].centre);
+  std::array<Eigen::Matrix3d, kJointCount> joint_R;
+  std::array<Eigen::Vector3d, kJointCount> joint_t;
+  for (std::size_t j = 0; j < kJointCount; ++j)
+    exp_joint_twist(parent_R_child[j], model.joints[j].centre, joint_R[j], joint_t[j]);
   constexpr std::size_t kRoot = index(SegmentId::Pelvis);
   prefix[kRoot] = {world_T_root.rotation(), world_T_root.translation()};
   origin[kRoot] = world_T_root.translation();
   for (const JointId j : model.order) {
     const JointModel& jm = model.joints[index(j)];
     const std::size_t c = index(child(j));
-    poe_factor(prefix[index(jm.parent)], joint_exp[index(j)], jm.centre, prefix[c], origin[c]);
+    poe_factor(prefix[index(jm.parent)], joint_R[index(j)], joint_t[index(j)], jm.centre, prefix[c], origin[c]);
     out.joint_position[index(j)] = origin[c];
   }
   // The segment frames once the loop's stores have settled (see poe_factor).

@@ -33,7 +33,7 @@ struct PoePrefix {
 
 /// One factor of the product (eq. 8) for joint j, which moves segment c, child of p:
 ///   prefix_c = prefix_p · exp(θ_j ξ̂_j),   world_T_c = prefix_c · g_c(0) = (R_c, prefix_p · r_j),
-/// where joint_exp = exp(θ_j ξ̂_j) = exp_joint_twist(q_j, r_j) (eq. 3 in closed form, se3.hpp) and
+/// where (joint_R, joint_t) = exp(θ_j ξ̂_j) = exp_joint_twist(q_j, r_j) (eq. 3 in closed form, se3.hpp) and
 /// g_c(0) = (I, r_j): the segment frame sits at its proximal joint centre, aligned with the root
 /// frame in the reference pose, and exp(θ_j ξ̂_j) fixes r_j (it lies on the joint's axis).
 /// Writes prefix_c and the origin of world_T_c (the joint centre in the world).
@@ -43,12 +43,12 @@ struct PoePrefix {
 /// divisions. Written out on scalars read into locals: Eigen's packet loads of values stored
 /// a moment ago as scalars stall store forwarding, and parent and child are entries of one
 /// array, so the parent would be reloaded after every store to the child.
-inline void poe_factor(const PoePrefix& parent, const SE3& joint_exp, const Eigen::Vector3d& centre, PoePrefix& child,
-                       Eigen::Vector3d& origin) {
+inline void poe_factor(const PoePrefix& parent, const Eigen::Matrix3d& joint_R, const Eigen::Vector3d& joint_t,
+                       const Eigen::Vector3d& centre, PoePrefix& child, Eigen::Vector3d& origin) {
   double a[3][3], tp[3], b[3][3], te[3], r[3];
   for (int i = 0; i < 3; ++i) {
-    for (int k = 0; k < 3; ++k) a[i][k] = parent.R(i, k), b[i][k] = joint_exp.rotation()(i, k);
-    tp[i] = parent.t(i), te[i] = joint_exp.translation()(i), r[i] = centre(i);
+    for (int k = 0; k < 3; ++k) a[i][k] = parent.R(i, k), b[i][k] = joint_R(i, k);
+    tp[i] = parent.t(i), te[i] = joint_t(i), r[i] = centre(i);
   }
   for (int i = 0; i < 3; ++i) {
     for (int k = 0; k < 3; ++k) child.R(i, k) = a[i][0] * b[0][k] + a[i][1] * b[1][k] + a[i][2] * b[2][k];

@@ -75,7 +75,10 @@ SE3 exp_joint_twist(const Twist& xi, double sin_theta, double cos_theta);
 /// trigonometry and no division by |u| (exact as θ → 0). q need not be unit: the matrix is built
 /// with 2/|q|² in place of 2, which is the rotation of q/|q| without a square root; q and −q agree.
 /// Precondition: q finite and non-zero.
-inline SE3 exp_joint_twist(const Eigen::Quaterniond& q, const Eigen::Vector3d& r) {
+/// This form writes R and t into the caller's storage element by element: building an SE3 on
+/// the stack and copying it with 16-byte moves stalls store forwarding in a per-frame loop.
+inline void exp_joint_twist(const Eigen::Quaterniond& q, const Eigen::Vector3d& r, Eigen::Matrix3d& R,
+                            Eigen::Vector3d& t) {
   const double k = 2.0 / q.squaredNorm();
   const double x = q.x(), y = q.y(), z = q.z(), w = q.w();
   const double kx = k * x, ky = k * y, kz = k * z;
@@ -84,13 +87,22 @@ inline SE3 exp_joint_twist(const Eigen::Quaterniond& q, const Eigen::Vector3d& r
   const double r00 = 1.0 - (yy + zz), r01 = xy - wz, r02 = xz + wy;
   const double r10 = xy + wz, r11 = 1.0 - (xx + zz), r12 = yz - wx;
   const double r20 = xz - wy, r21 = yz + wx, r22 = 1.0 - (xx + yy);
-  Eigen::Matrix3d R;
-  R << r00, r01, r02, r10, r11, r12, r20, r21, r22;
+  R(0, 0) = r00, R(0, 1) = r01, R(0, 2) = r02;
+  R(1, 0) = r10, R(1, 1) = r11, R(1, 2) = r12;
+  R(2, 0) = r20, R(2, 1) = r21, R(2, 2) = r22;
   // (I − R) r from the scalars, not as R * r: Eigen would reload R's just-stored entries as
-  // 16-byte packets, which stalls store forwarding (a third of the frame's FK time).
+  // 16-byte packets, which stalls store forwarding as well.
   const double px = r.x(), py = r.y(), pz = r.z();
-  const Eigen::Vector3d t(px - (r00 * px + r01 * py + r02 * pz), py - (r10 * px + r11 * py + r12 * pz),
-                          pz - (r20 * px + r21 * py + r22 * pz));
+  t(0) = px - (r00 * px + r01 * py + r02 * pz);
+  t(1) = py - (r10 * px + r11 * py + r12 * pz);
+  t(2) = pz - (r20 * px + r21 * py + r22 * pz);
+}
+
+/// The same, as an SE3.
+inline SE3 exp_joint_twist(const Eigen::Quaterniond& q, const Eigen::Vector3d& r) {
+  Eigen::Matrix3d R;
+  Eigen::Vector3d t;
+  exp_joint_twist(q, r, R, t);
   return SE3(R, t);
 }
 
