@@ -32,27 +32,8 @@ Eigen::Matrix3d compose(CardanSequence seq, const CardanAngles& g) {
   return rot(first, g.first) * rot(kX, g.second) * rot(kY, g.third);
 }
 
-double cardan_atan2_arguments(CardanSequence seq, const Eigen::Matrix3d& R, std::span<double, 3> y,
-                              std::span<double, 3> x) {
-  if (seq == CardanSequence::ZXY) {
-    // R = [.. −sa cb ..; .. ca cb ..; −cb sc, sb, cb cc]
-    const double numeric = std::sqrt(R(0, 1) * R(0, 1) + R(1, 1) * R(1, 1));
-    y[0] = R(2, 1), x[0] = numeric;   // b
-    y[1] = -R(0, 1), x[1] = R(1, 1);  // a
-    y[2] = -R(2, 0), x[2] = R(2, 2);  // c
-    return numeric;
-  }
-  // R = [.., sa sb, ..; sb sc, cb, −sb cc; .., ca sb, ..]
-  const double numeric = std::sqrt(R(0, 1) * R(0, 1) + R(2, 1) * R(2, 1));
-  y[0] = numeric, x[0] = R(1, 1);  // b
-  y[1] = R(0, 1), x[1] = R(2, 1);  // a
-  y[2] = R(1, 0), x[2] = -R(1, 2);  // c
-  return numeric;
-}
-
-CardanAngles cardan_angles(CardanSequence seq, const Eigen::Matrix3d& R, double numeric,
-                           std::span<const double, 3> atan2_values, double lock_margin_rad,
-                           LockConvention convention) {
+CardanAngles cardan_angles_near_lock(CardanSequence seq, const Eigen::Matrix3d& R, double numeric,
+                                     std::span<const double, 3> atan2_values, LockConvention convention) {
   CardanAngles out;
   out.second = atan2_values[0];
   // a and c are defined only away from the exact singularity (then only their sum is).
@@ -62,18 +43,13 @@ CardanAngles cardan_angles(CardanSequence seq, const Eigen::Matrix3d& R, double 
   }
   // Exact-lock "total" angle, and the sign with which the third angle enters it:
   // ZXY: R = Rz(a)Rx(±90°)Ry(c) = Rz(a ± c)Rx(±90°); YXY: R = Ry(a)Rx(0 | 180°)Ry(c) = Ry(a ± c)Rx(b).
-  double singular_distance = 0.0;  // of the middle angle from the nearest singularity [rad]
-  bool near_zero = true;           // YXY: b near 0 rather than π
+  const bool near_zero = seq == CardanSequence::YXY && out.second < std::numbers::pi / 2;  // YXY: b near 0, not π
   double third_sign = 1.0;
   if (seq == CardanSequence::ZXY) {
-    singular_distance = std::numbers::pi / 2 - std::abs(out.second);
     third_sign = out.second >= 0.0 ? 1.0 : -1.0;
   } else {
-    near_zero = out.second < std::numbers::pi / 2;
-    singular_distance = near_zero ? out.second : std::numbers::pi - out.second;
     third_sign = near_zero ? 1.0 : -1.0;
   }
-  if (numeric >= kCardanSingularEps && singular_distance >= lock_margin_rad) return out;
 
   // The first and third angles rotate about (nearly) the same axis: only a ± c is defined.
   out.gimbal_lock = true;

@@ -4,6 +4,9 @@
 // proximal frame, then the once-rotated, then the twice-rotated frame. Angles in radians.
 // The axis letters are the ISB segment axes (X anterior, Y up, Z right), see isb.hpp.
 
+#include <algorithm>
+#include <cmath>
+#include <numbers>
 #include <span>
 
 #include <Eigen/Core>
@@ -46,10 +49,39 @@ CardanAngles decompose(CardanSequence seq, const Eigen::Matrix3d& R, double lock
 /// (fast_atan2_batch): decompose(R) is cardan_angles(R, numeric, {atan2(y[k], x[k])}) with
 /// numeric = cardan_atan2_arguments(R, y, x). The arguments are in the order b, a, c (middle
 /// angle first); `numeric` is |cos b| (ZXY) or |sin b| (YXY), which decides gimbal lock.
-double cardan_atan2_arguments(CardanSequence seq, const Eigen::Matrix3d& R, std::span<double, 3> y,
-                              std::span<double, 3> x);
-CardanAngles cardan_angles(CardanSequence seq, const Eigen::Matrix3d& R, double numeric,
-                           std::span<const double, 3> atan2_values, double lock_margin_rad = 0.0,
-                           LockConvention convention = LockConvention::ThirdZero);
+/// Inline: a frame calls each 14 times.
+inline double cardan_atan2_arguments(CardanSequence seq, const Eigen::Matrix3d& R, std::span<double, 3> y,
+                                     std::span<double, 3> x) {
+  if (seq == CardanSequence::ZXY) {
+    // R = [.. −sa cb ..; .. ca cb ..; −cb sc, sb, cb cc]
+    const double numeric = std::sqrt(R(0, 1) * R(0, 1) + R(1, 1) * R(1, 1));
+    y[0] = R(2, 1), x[0] = numeric;   // b
+    y[1] = -R(0, 1), x[1] = R(1, 1);  // a
+    y[2] = -R(2, 0), x[2] = R(2, 2);  // c
+    return numeric;
+  }
+  // R = [.., sa sb, ..; sb sc, cb, −sb cc; .., ca sb, ..]
+  const double numeric = std::sqrt(R(0, 1) * R(0, 1) + R(2, 1) * R(2, 1));
+  y[0] = numeric, x[0] = R(1, 1);   // b
+  y[1] = R(0, 1), x[1] = R(2, 1);   // a
+  y[2] = R(1, 0), x[2] = -R(1, 2);  // c
+  return numeric;
+}
+
+/// cardan_angles() when the middle angle is within the margin of a singularity (or exactly at it).
+CardanAngles cardan_angles_near_lock(CardanSequence seq, const Eigen::Matrix3d& R, double numeric,
+                                     std::span<const double, 3> atan2_values, LockConvention convention);
+
+inline CardanAngles cardan_angles(CardanSequence seq, const Eigen::Matrix3d& R, double numeric,
+                                  std::span<const double, 3> atan2_values, double lock_margin_rad = 0.0,
+                                  LockConvention convention = LockConvention::ThirdZero) {
+  const double b = atan2_values[0];
+  // Distance of the middle angle from the nearest singularity: ZXY ±π/2, YXY 0 and π.
+  const double singular_distance =
+      seq == CardanSequence::ZXY ? std::numbers::pi / 2 - std::abs(b) : std::min(b, std::numbers::pi - b);
+  if (numeric >= kCardanSingularEps && singular_distance >= lock_margin_rad)
+    return {atan2_values[1], b, atan2_values[2], false};
+  return cardan_angles_near_lock(seq, R, numeric, atan2_values, convention);
+}
 
 }  // namespace twistmocap
