@@ -9,7 +9,8 @@
 // timed separately). KDL is built as RotX/RotY/RotZ joints behind fixed offset segments and solved
 // chain by chain so that no segment is computed twice (tests/bench/kdl_body.hpp). PoE and chain
 // also compute the 15 segment tips and the joint positions; BM_KdlTreeAndTips adds the tips to
-// KDL for a like-for-like total. 256 different random poses are cycled through.
+// KDL for a like-for-like total. 256 different random poses are cycled through. BM_FrameAngles
+// times the angle half of a full frame on its own (profile split for docs/benchmarks.md).
 //
 // Run: build-*/bin/bench_kinematics --benchmark_repetitions=10 --benchmark_report_aggregates_only=true
 #include <benchmark/benchmark.h>
@@ -21,6 +22,7 @@
 #include "kdl_body.hpp"
 #include "twistmocap/core/kinematics/anthropometry.hpp"
 #include "twistmocap/core/kinematics/forward_kinematics.hpp"
+#include "twistmocap/core/angles/joint_angles.hpp"
 #include "twistmocap/core/frame/frame_solver.hpp"
 #include "twistmocap/core/kinematics/rotation_chain.hpp"
 
@@ -113,6 +115,25 @@ void BM_DofAnglesToRotations(benchmark::State& state) {
   }
 }
 BENCHMARK(BM_DofAnglesToRotations);
+
+/// The angle half of a frame on its own: frame_angles() from the 14 joint rotation matrices
+/// (as the PoE factors leave them) to the ISB and inter-segment angles, 46 atan2 in one batch.
+void BM_FrameAngles(benchmark::State& state) {
+  const Fixture& f = fixture();
+  std::vector<JointRotationMatrices> m(kPoses);
+  for (std::size_t p = 0; p < kPoses; ++p)
+    for (std::size_t j = 0; j < kJointCount; ++j) m[p][j] = f.rotations[p][j].toRotationMatrix();
+  IsbAngles isb;
+  InterSegmentAngles inter;
+  std::size_t i = 0;
+  for (auto _ : state) {
+    frame_angles(m[i++ % kPoses], IsbParams{}, isb, inter);
+    benchmark::DoNotOptimize(isb);
+    benchmark::DoNotOptimize(inter);
+    benchmark::ClobberMemory();
+  }
+}
+BENCHMARK(BM_FrameAngles);
 
 /// One whole frame of the per-frame API: 15 calibrated readings (random mount rotations and
 /// headings) → segment poses, joint positions, tips, ISB and inter-segment angles, validity.
