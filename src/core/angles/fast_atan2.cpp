@@ -10,7 +10,8 @@
 // of and/andnot/or, for 2.3× the throughput here; the binary still runs on any x86-64. The
 // results are the same bit for bit: the same IEEE operations in the same order ("avx2" does not
 // enable FMA, so nothing is contracted).
-#if defined(__x86_64__) && defined(__ELF__) && defined(__has_attribute)
+// (Defining TWISTMOCAP_ATAN2_CLONES empty on the command line builds the baseline loop only.)
+#if !defined(TWISTMOCAP_ATAN2_CLONES) && defined(__x86_64__) && defined(__ELF__) && defined(__has_attribute)
 #if __has_attribute(target_clones)
 #define TWISTMOCAP_ATAN2_CLONES __attribute__((target_clones("avx2", "default")))
 #endif
