@@ -124,12 +124,14 @@ struct RecorderNode::Impl {
   }
 
   template <class T>
-  void subscribe(const std::string& requested_topic, bus::QosProfile profile) {
+  /// `offered`: the writers' profile, for the channel's offered_qos_profiles (default: `profile`).
+  void subscribe(const std::string& requested_topic, bus::QosProfile profile,
+                 std::optional<bus::QosProfile> offered = std::nullopt) {
     bus::ReaderOptions<T> o;
     o.qos = profile;
     o.topic_name = requested_topic;
     const std::string dds = requested_topic.empty() ? std::string(bus::topic_name(bus::TopicTraits<T>::topic)) : requested_topic;
-    const std::size_t index = add_topic(dds, profile);
+    const std::size_t index = add_topic(dds, offered.value_or(profile));
     o.on_sample = [this, index](const T& s) {
       if constexpr (std::is_same_v<T, bus::Skeleton> || std::is_same_v<T, bus::Calibration>) note_subject(s.subject_id);
       push(Message(s), index);
@@ -254,7 +256,7 @@ RecorderNode::RecorderNode(bus::Participant& participant, RecorderNodeParams par
   I.subscribe<bus::Status>(p.status_topic, bus::QosProfile::StatusLatched);
   I.subscribe<bus::Command>(p.command_topic, bus::QosProfile::CommandQueue);
   I.subscribe<bus::Skeleton>(p.skeleton_topic, bus::QosProfile::SkeletonReliable);
-  I.subscribe<bus::ImuSample>(p.imu_topic, bus::QosProfile::ImuStreamReader);
+  I.subscribe<bus::ImuSample>(p.imu_topic, bus::QosProfile::ImuStreamReader, bus::QosProfile::ImuStream);
   if (p.ros2) {
     I.subscribe<bus::ros2::TFMessage>(p.tf_static_topic.empty() ? "rt/tf_static" : p.tf_static_topic,
                                       bus::QosProfile::Ros2TfStatic);

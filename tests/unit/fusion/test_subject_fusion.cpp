@@ -266,8 +266,11 @@ TEST(SubjectFusion, MissedDeadlinesAreCountedFromArrivalsOnePerSilentPeriod) {
   // A sensor reported lost (no live writer) misses no deadline, as a not-alive DDS instance.
   rig.fusion.sensor_lost(stopped);
   rig.hold(pose, 0.5, stopped);
-  for (const auto& s : rig.fusion.sensors())
-    if (s.sensor == stopped) EXPECT_EQ(s.deadline_missed, expected);
+  for (const auto& s : rig.fusion.sensors()) {
+    if (s.sensor == stopped) {
+      EXPECT_EQ(s.deadline_missed, expected);
+    }
+  }
   // Off: none counted.
   SubjectFusionParams off = fast_params(true);
   off.deadline_ns.reset();
