@@ -7,6 +7,7 @@
 #include <condition_variable>
 #include <cstdio>
 #include <mutex>
+#include <optional>
 #include <set>
 #include <type_traits>
 #include <variant>
@@ -20,13 +21,14 @@ namespace twistmocap::nodes {
 
 namespace {
 
-using Message = std::variant<bus::ImuSample, bus::Skeleton, bus::Calibration, bus::Command, bus::Status,
+using Message = std::variant<bus::ImuSample, bus::ImuHubSample, bus::Skeleton, bus::Calibration, bus::Command, bus::Status,
                              bus::ros2::TFMessage, bus::ros2::JointState, bus::ros2::String>;
 
 /// The source's own stamp of a message (MCAP publish_time); 0 when it has none.
 std::int64_t source_stamp(const Message& m) {
   struct V {
     std::int64_t operator()(const bus::ImuSample& s) const { return s.publish_stamp_ns; }
+    std::int64_t operator()(const bus::ImuHubSample& s) const { return s.publish_stamp_ns; }
     std::int64_t operator()(const bus::Skeleton& s) const { return s.fusion_publish_stamp_ns; }
     std::int64_t operator()(const bus::Calibration& s) const { return s.stamp_ns; }
     std::int64_t operator()(const bus::Command& s) const { return s.stamp_ns; }
@@ -50,6 +52,7 @@ struct Numbered {
 std::optional<Numbered> numbered(const Message& m) {
   const auto key = [](std::uint32_t a, std::uint32_t b) { return (static_cast<std::uint64_t>(a) << 32) | b; };
   if (const auto* s = std::get_if<bus::ImuSample>(&m)) return Numbered{key(s->subject_id, s->sensor_id), s->sequence_number};
+  if (const auto* s = std::get_if<bus::ImuHubSample>(&m)) return Numbered{key(s->subject_id, s->hub_id), s->sequence_number};
   if (const auto* s = std::get_if<bus::Skeleton>(&m)) return Numbered{key(s->subject_id, s->source_id), s->frame_sequence};
   if (const auto* s = std::get_if<bus::Command>(&m)) return Numbered{key(s->subject_id, s->source_id), s->sequence_number};
   return std::nullopt;  // Calibration: keep-last-1 latched, a superseded one may be skipped by design
@@ -257,6 +260,7 @@ RecorderNode::RecorderNode(bus::Participant& participant, RecorderNodeParams par
   I.subscribe<bus::Command>(p.command_topic, bus::QosProfile::CommandQueue);
   I.subscribe<bus::Skeleton>(p.skeleton_topic, bus::QosProfile::SkeletonReliable);
   I.subscribe<bus::ImuSample>(p.imu_topic, bus::QosProfile::ImuStreamReader, bus::QosProfile::ImuStream);
+  I.subscribe<bus::ImuHubSample>(p.imu_hub_topic, bus::QosProfile::ImuStreamReader, bus::QosProfile::ImuStream);
   if (p.ros2) {
     I.subscribe<bus::ros2::TFMessage>(p.tf_static_topic.empty() ? "rt/tf_static" : p.tf_static_topic,
                                       bus::QosProfile::Ros2TfStatic);

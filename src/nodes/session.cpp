@@ -205,6 +205,8 @@ void SessionWriter::write(const T& message, std::string_view dds_topic, const bu
 
 template void SessionWriter::write(const bus::ImuSample&, std::string_view, const bus::QosSpec&, std::uint64_t,
                                    std::uint64_t);
+template void SessionWriter::write(const bus::ImuHubSample&, std::string_view, const bus::QosSpec&, std::uint64_t,
+                                   std::uint64_t);
 template void SessionWriter::write(const bus::Skeleton&, std::string_view, const bus::QosSpec&, std::uint64_t,
                                    std::uint64_t);
 template void SessionWriter::write(const bus::Calibration&, std::string_view, const bus::QosSpec&, std::uint64_t,
@@ -246,13 +248,14 @@ SessionContents read_session(const std::string& path) {
   s.truncation_reason = reader.truncation_reason();
   for (const auto& md : reader.metadata())
     if (md.name == kSessionMetadataName) s.metadata = SessionMetadata::from_record(md.values, path);
-  enum class Kind { Imu, Skeleton, Calibration, Status, Command, Other };
+  enum class Kind { Imu, ImuHub, Skeleton, Calibration, Status, Command, Other };
   std::map<std::uint16_t, std::pair<Kind, std::string>> kinds;
   for (const auto& [id, c] : reader.channels()) {
     Kind k = Kind::Other;
     if (const auto sc = reader.schemas().find(c.schema_id); sc != reader.schemas().end()) {
       const std::string& n = sc->second.name;
       if (n == bus::cdr::schema_name<bus::ImuSample>()) k = Kind::Imu;
+      else if (n == bus::cdr::schema_name<bus::ImuHubSample>()) k = Kind::ImuHub;
       else if (n == bus::cdr::schema_name<bus::Skeleton>()) k = Kind::Skeleton;
       else if (n == bus::cdr::schema_name<bus::Calibration>()) k = Kind::Calibration;
       else if (n == bus::cdr::schema_name<bus::Status>()) k = Kind::Status;
@@ -267,6 +270,14 @@ SessionContents read_session(const std::string& path) {
     ++s.messages_per_topic[topic];
     switch (kind) {
       case Kind::Imu: decode_into(s.imu, m, path, topic); break;
+      case Kind::ImuHub: {
+        // A hub's elements are per-sensor samples (docs/dds.md): replay and process see them so.
+        std::vector<Recorded<bus::ImuHubSample>> hub;
+        decode_into(hub, m, path, topic);
+        for (const auto& e : hub.front().message.samples)
+          s.imu.push_back({e, m.log_time_ns, m.publish_time_ns, m.sequence});
+        break;
+      }
       case Kind::Skeleton: decode_into(s.skeletons, m, path, topic); break;
       case Kind::Calibration: decode_into(s.calibrations, m, path, topic); break;
       case Kind::Status: decode_into(s.status, m, path, topic); break;

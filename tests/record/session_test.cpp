@@ -179,6 +179,59 @@ TEST(RecorderNode, RecordsEveryMessageDecodedInOrderAndCountsGaps) {
   fs::remove(path);
 }
 
+TEST(RecorderNode, HubSamplesAreRecordedAsSentAndReadBackAsTheirSensorsSamples) {
+  const std::string path = temp_path("record_hub.mcap");
+  test::FakeParticipant bus;
+  nodes::RecorderNodeParams p;
+  p.path = path;
+  std::int64_t now = 5'000'000'000;
+  nodes::RecorderNode node(bus, p, [&now] { return now++; });
+  node.start();
+  std::vector<bus::ImuHubSample> sent;
+  for (std::uint64_t k = 0; k < 6; ++k) {
+    if (k == 3) continue;  // one hub sample lost on the way
+    bus::ImuHubSample h;
+    h.subject_id = 1;
+    h.hub_id = 7;
+    h.sequence_number = k;
+    for (std::uint32_t sensor = 1; sensor <= 15; ++sensor) h.samples.push_back(imu(sensor, k));
+    h.publish_stamp_ns = h.samples.front().publish_stamp_ns;
+    for (auto& e : h.samples) e.publish_stamp_ns = h.publish_stamp_ns;
+    sent.push_back(h);
+    bus.deliver(h);
+  }
+  ASSERT_TRUE(node.wait_written(sent.size(), 10s));
+  node.stop();
+  node.join();
+  ASSERT_TRUE(node.closed());
+  const auto& hub_c = node.counters().topics.at("twistmocap/imu_hub");
+  EXPECT_EQ(hub_c.written, sent.size());
+  EXPECT_EQ(hub_c.sequence_gaps, 1u);
+  EXPECT_EQ(hub_c.missing, 1u);
+  // One MCAP message per hub sample, on its own channel with the writers' QoS ...
+  const nodes::SessionContents s = nodes::read_session(path);
+  EXPECT_EQ(s.messages_per_topic.at("/twistmocap/imu_hub"), sent.size());
+  const io::McapReader r(path);
+  bool found = false;
+  for (const auto& [id, ch] : r.channels())
+    if (ch.topic == "/twistmocap/imu_hub") {
+      found = true;
+      EXPECT_EQ(r.schemas().at(ch.schema_id).name, "twistmocap_msgs/msg/ImuHubSample");
+      EXPECT_EQ(ch.metadata.at("offered_qos_profiles"),
+                nodes::offered_qos_profiles_yaml(bus::qos_spec(bus::QosProfile::ImuStream)));
+    }
+  EXPECT_TRUE(found);
+  // ... read back as the per-sensor samples it carried, in order: replay and process see a hub
+  // recording as any other.
+  ASSERT_EQ(s.imu.size(), sent.size() * 15);
+  for (std::size_t i = 0; i < s.imu.size(); ++i) {
+    EXPECT_EQ(s.imu[i].message, sent[i / 15].samples[i % 15]) << i;
+    EXPECT_EQ(s.imu[i].publish_time_ns, static_cast<std::uint64_t>(sent[i / 15].publish_stamp_ns));
+  }
+  EXPECT_EQ(nodes::imu_by_sensor(s, 1).at(15).size(), sent.size());
+  fs::remove(path);
+}
+
 TEST(RecorderNode, ACopyTakenWhileRecordingReadsUpToTheLastFlush) {
   const std::string path = temp_path("live.mcap");
   const std::string copy = temp_path("killed.mcap");

@@ -47,6 +47,7 @@ struct RecorderNodeParams {
   std::string ros2_namespace_pattern = "/twistmocap/subject{subject}";  ///< as the bridge's
   /// DDS topic names (empty: the standard ones; tests use unique names).
   std::string imu_topic, skeleton_topic, calibration_topic, command_topic, status_topic;
+  std::string imu_hub_topic;  ///< twistmocap/imu_hub: hubs' samples, recorded as they came (one message per hub sample)
   std::string tf_topic, tf_static_topic;
 };
 

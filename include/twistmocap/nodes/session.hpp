@@ -114,7 +114,7 @@ struct Recorded {
 /// Everything read back from a session file, our topics decoded, in file order.
 struct SessionContents {
   std::optional<SessionMetadata> metadata;  ///< nullopt: no "twistmocap/session" record
-  std::vector<Recorded<bus::ImuSample>> imu;
+  std::vector<Recorded<bus::ImuSample>> imu;  ///< twistmocap/imu and the elements of twistmocap/imu_hub samples
   std::vector<Recorded<bus::Skeleton>> skeletons;
   std::vector<Recorded<bus::Calibration>> calibrations;
   std::vector<Recorded<bus::Status>> status;
