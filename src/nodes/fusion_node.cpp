@@ -219,10 +219,7 @@ struct FusionNode::Impl {
       return;
     }
     const std::int64_t received = clock();
-    bool was_empty;
-    {
-      std::lock_guard lock(queue_mutex);
-      was_empty = queues_empty();
+    enqueue_with([&] {
       for (const auto& m : h.samples) samples_in.push_back({m, received});
       auto& sensors = hub_sensors[hub_key(h.subject_id, h.hub_id)];
       const bool same = sensors.size() == h.samples.size() &&
@@ -232,8 +229,7 @@ struct FusionNode::Impl {
         sensors.clear();
         for (const auto& m : h.samples) sensors.push_back(m.sensor_id);
       }
-    }
-    if (was_empty) queue_cv.notify_one();
+    });
   }
 
   /// A hub instance's deadline miss / disposal / lost writer is one per-sensor event for each
@@ -241,10 +237,7 @@ struct FusionNode::Impl {
   void enqueue_hub_event(const bus::ReaderEvent& e) {
     using K = bus::ReaderEventKind;
     if (e.kind != K::DeadlineMissed && e.kind != K::InstanceNoWriters && e.kind != K::InstanceDisposed) return;
-    bool was_empty;
-    {
-      std::lock_guard lock(queue_mutex);
-      was_empty = queues_empty();
+    enqueue_with([&] {
       const auto it = hub_sensors.find(hub_key(e.key.subject_id, e.key.sensor_id));
       if (it == hub_sensors.end()) return;
       for (std::uint32_t sensor : it->second) {
@@ -252,8 +245,7 @@ struct FusionNode::Impl {
         per_sensor.key.sensor_id = sensor;
         events_in.push_back(per_sensor);
       }
-    }
-    if (was_empty) queue_cv.notify_one();
+    });
   }
   static std::uint64_t hub_key(std::uint32_t subject, std::uint32_t hub) {
     return (static_cast<std::uint64_t>(subject) << 32) | hub;
@@ -261,16 +253,21 @@ struct FusionNode::Impl {
 
   bool queues_empty() const { return samples_in.empty() && commands_in.empty() && events_in.empty(); }
 
-  /// Wakes the loop only when the queues were empty: otherwise it has not gone to sleep yet
-  /// (it checks them under the lock before waiting) and takes this item with the others.
-  void enqueue(auto& queue, auto&& item) {
+  /// Runs `push` under the queue lock, then wakes the loop only when the queues were empty:
+  /// otherwise it has not gone to sleep yet (it checks them under the lock before waiting) and
+  /// takes this input with the rest.
+  template <class Push>
+  void enqueue_with(Push&& push) {
     bool was_empty;
     {
       std::lock_guard lock(queue_mutex);
       was_empty = queues_empty();
-      queue.push_back(std::forward<decltype(item)>(item));
+      push();
     }
     if (was_empty) queue_cv.notify_one();
+  }
+  void enqueue(auto& queue, auto&& item) {
+    enqueue_with([&] { queue.push_back(std::forward<decltype(item)>(item)); });
   }
   void enqueue_sample(const bus::ImuSample& m) { enqueue(samples_in, Received{m, clock()}); }
 

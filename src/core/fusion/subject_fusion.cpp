@@ -66,7 +66,7 @@ SampleVerdict SubjectFusion::add(const OrientationSample& r, std::int64_t now_ns
   }
   SensorHealth& h = health_[*i];
   if (params_.deadline_ns) {
-    count_missed_deadlines(now_ns);  // the gap this sample ends
+    count_missed_deadlines(*i, now_ns);  // the gap this sample ends
     deadline_due_ns_[*i] = now_ns + *params_.deadline_ns;
   }
   if (!h.alive || !h.seen) status_dirty_ = true;
@@ -83,17 +83,19 @@ void SubjectFusion::deadline_missed(SensorId sensor) {
   }
 }
 
+void SubjectFusion::count_missed_deadlines(std::size_t i, std::int64_t now_ns) {
+  std::int64_t& due = deadline_due_ns_[i];
+  if (!params_.deadline_ns || due == 0 || now_ns < due) return;
+  const std::int64_t period = *params_.deadline_ns;
+  const std::int64_t missed = 1 + (now_ns - due) / period;  // one per period of silence
+  health_[i].deadline_missed += static_cast<std::uint32_t>(missed);
+  due += missed * period;
+  status_dirty_ = true;
+}
+
 void SubjectFusion::count_missed_deadlines(std::int64_t now_ns) {
   if (!params_.deadline_ns) return;
-  const std::int64_t period = *params_.deadline_ns;
-  for (std::size_t i = 0; i < health_.size(); ++i) {
-    std::int64_t& due = deadline_due_ns_[i];
-    if (due == 0 || now_ns < due) continue;
-    const std::int64_t missed = 1 + (now_ns - due) / period;  // one per period of silence
-    health_[i].deadline_missed += static_cast<std::uint32_t>(missed);
-    due += missed * period;
-    status_dirty_ = true;
-  }
+  for (std::size_t i = 0; i < health_.size(); ++i) count_missed_deadlines(i, now_ns);
 }
 
 void SubjectFusion::sensor_lost(SensorId sensor) {

@@ -177,7 +177,8 @@ class SubjectFusion {
   void set_calibration(Calibration c, std::optional<CalibrationStart> start, std::optional<CalibrationReport> report);
   void reset_calibration();
   std::optional<std::size_t> slot(SensorId s) const;
-  void count_missed_deadlines(std::int64_t now_ns);
+  void count_missed_deadlines(std::size_t slot, std::int64_t now_ns);  ///< one sensor's
+  void count_missed_deadlines(std::int64_t now_ns);                    ///< every sensor's
 
   BodyModel model_;
   SensorMap map_;
