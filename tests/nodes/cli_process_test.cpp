@@ -23,6 +23,7 @@
 #include <fstream>
 #include <sstream>
 #include <string>
+#include <thread>
 #include <vector>
 
 #ifndef TWISTMOCAP_TEST_DOMAIN_ID
@@ -87,6 +88,8 @@ class Process {
     r.err = slurp(err_);
     return r;
   }
+  /// Sends `sig` (SIGSTOP/SIGCONT: the process stalls as on an overloaded host, then resumes).
+  bool signal(int sig) const { return pid_ > 0 && ::kill(pid_, sig) == 0; }
   ~Process() {
     if (pid_ > 0) {
       kill(pid_, SIGKILL);
@@ -147,16 +150,80 @@ TEST_F(Cli, ImuFusionEchoAsSeparateProcessesAcrossVendors) {
   std::string header, line, last;
   std::getline(f, header);
   EXPECT_EQ(header.rfind("t_ns,calibration_phase,subject_id", 0), 0u);
-  std::size_t rows = 0;
+  std::size_t rows = 0, tracking = 0;
   while (std::getline(f, line)) {
     ++rows;
+    tracking += line.find(",tracking,") != std::string::npos;
     last = line;
   }
   EXPECT_EQ(rows, 260u);
   ASSERT_FALSE(last.empty());
   const auto c1 = last.find(','), c2 = last.find(',', c1 + 1);
   EXPECT_EQ(last.substr(c1 + 1, c2 - c1 - 1), "0") << "last skeleton not calibrated: " << last.substr(0, 200);
-  EXPECT_NE(last.find(",tracking,"), std::string::npos) << last.substr(0, 200);
+  // Calibrated and tracking from ~4.7 s on (frame ~190): one frame of an overloaded host may be
+  // degraded (a sensor late past the stale limit), so the rows are counted, not the last one.
+  EXPECT_GE(tracking, 40u) << last.substr(0, 200);
+}
+
+// Issue 13: the IMU host stalls in the middle of the T-pose hold (SIGSTOP for 0.7 s, as an
+// overloaded machine or a paused VM does) and then sends what it owes in one burst. The fusion
+// releases the frames of the stall with the sensors flagged stale, but the calibrator takes the
+// late samples at their own stamps, so the subject who held the T-pose is calibrated. Before,
+// the calibrator saw only the released frames and the still window was lost (the flaky failure
+// of ImuFusionEchoAsSeparateProcessesAcrossVendors under load: "last skeleton still calibrating";
+// reproduced without processes in test_live_calibration_delivery).
+TEST_F(Cli, ImuProcessStalledInTheTPoseIsStillCalibrated) {
+  const std::string csv = (dir_ / "stalled.csv").string();
+  Process fusion({"fusion", "--dds", "fastdds", "--domain", kDomain, "--duration", "25"}, dir_, "fusion");
+  Process echo({"echo", "--dds", "fastdds", "--domain", kDomain, "--count", "260", "--duration", "25", "--reliable",
+                "--record", csv},
+               dir_, "echo");
+  // The motion's time 0 is fixed on the wall clock (--epoch-ns), so the stall can be placed in
+  // the T-pose hold (3.2 s to 5.2 s of the full_body protocol without a still start).
+  using clock = std::chrono::system_clock;
+  const auto epoch = clock::now() + 2s;
+  const std::string epoch_ns =
+      std::to_string(std::chrono::duration_cast<std::chrono::nanoseconds>(epoch.time_since_epoch()).count());
+  Process imu({"imu", "--dds", "fastdds", "--domain", kDomain, "--source", "quaternion", "--motion", "full_body",
+               "--still-start-s", "0", "--epoch-ns", epoch_ns, "--duration", "9"},
+              dir_, "imu");
+  std::this_thread::sleep_until(epoch + 3700ms);
+  ASSERT_TRUE(imu.signal(SIGSTOP));
+  std::this_thread::sleep_until(epoch + 4400ms);
+  ASSERT_TRUE(imu.signal(SIGCONT));
+  const Result e = echo.wait(30s);
+  ASSERT_FALSE(e.timed_out) << e.err;
+  ASSERT_EQ(e.exit_code, 0) << e.err;
+  const Result i = imu.wait(15s);
+  // The stall happened: the node counts the ticks it sent late.
+  EXPECT_EQ(i.out.find(" 0 late"), std::string::npos) << i.out;
+  std::ifstream f(csv);
+  std::string line, last;
+  std::getline(f, line);
+  const auto split = [](const std::string& l) {
+    std::vector<std::string> v;
+    std::stringstream ss(l);
+    for (std::string c; std::getline(ss, c, ',');) v.push_back(c);
+    return v;
+  };
+  const std::vector<std::string> header = split(line);
+  std::vector<std::size_t> stale_cols;  // <segment>_stale
+  for (std::size_t c = 0; c < header.size(); ++c)
+    if (header[c].size() > 6 && header[c].compare(header[c].size() - 6, 6, "_stale") == 0) stale_cols.push_back(c);
+  ASSERT_EQ(stale_cols.size(), 15u) << line.substr(0, 200);
+  std::size_t rows = 0, stale_rows = 0;
+  while (std::getline(f, line)) {
+    ++rows;
+    const std::vector<std::string> row = split(line);
+    stale_rows += std::any_of(stale_cols.begin(), stale_cols.end(),
+                              [&](std::size_t c) { return c < row.size() && row[c] == "1"; });
+    last = line;
+  }
+  EXPECT_EQ(rows, 260u);
+  EXPECT_GT(stale_rows, 0u) << "the stall left no frame with stale sensors: did it happen?";
+  ASSERT_FALSE(last.empty());
+  const auto c1 = last.find(','), c2 = last.find(',', c1 + 1);
+  EXPECT_EQ(last.substr(c1 + 1, c2 - c1 - 1), "0") << "last skeleton not calibrated: " << last.substr(0, 200);
 }
 
 TEST_F(Cli, EchoOnAnEmptyBusSaysSoAndExitsOne) {

@@ -73,6 +73,13 @@ SampleVerdict SubjectFusion::add(const OrientationSample& r, std::int64_t now_ns
   h.filter_flags = r.filter_flags;
   h.last_sensor_stamp_ns = r.sensor_stamp_ns;
   h.alive = h.seen = true;
+  // The calibrator takes every accepted sample at its own stamp, not the released frames: a
+  // sample that arrives after its frame went out (an IMU host stalled, then caught up in a
+  // burst) still counts for the still window — a subject holding the pose is calibrated.
+  if (calibrator_) {
+    calibrator_->add(r.sensor, r.sensor_stamp_ns, r.earth_R_sensor);
+    if (calibrator_->result()) finish_calibration();
+  }
   return v;
 }
 
@@ -208,7 +215,6 @@ bool SubjectFusion::next_frame(std::int64_t now_ns, FusedFrame& out) {
     if (!usable) continue;
     readings_.push_back({r.sensor, r.earth_R_sensor});
     if (trunk_ && h.segment == *trunk_) trunk_earth_R_sensor_ = r.earth_R_sensor;
-    if (calibrator_) calibrator_->add(r.sensor, f->stamp_ns, r.earth_R_sensor);
     if (!have_stamp) {
       out.oldest_sensor_stamp_ns = out.newest_sensor_stamp_ns = r.sample_stamp_ns;
       out.first_sample_publish_ns = r.sample_publish_ns;
@@ -218,7 +224,6 @@ bool SubjectFusion::next_frame(std::int64_t now_ns, FusedFrame& out) {
     out.newest_sensor_stamp_ns = std::max(out.newest_sensor_stamp_ns, r.sample_stamp_ns);
     out.first_sample_publish_ns = std::min(out.first_sample_publish_ns, r.sample_publish_ns);
   }
-  if (calibrator_ && calibrator_->result()) finish_calibration();
 
   FusionState state = FusionState::Tracking;
   if (std::any_of(health_.begin(), health_.end(), [](const SensorHealth& h) { return !h.seen; }))

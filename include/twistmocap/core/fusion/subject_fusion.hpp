@@ -6,8 +6,9 @@
 // directly with exact times.
 //
 //   sample ─► FrameAssembler (verdict, buffer, slerp to the frame time, stale flags)
-//   frame  ─► Calibrator (while calibrating) ─► Calibration in force
-//          ─► FrameSolver (eq. 4, product of exponentials, ISB / inter-segment angles)
+//          ─► Calibrator (while calibrating; every accepted sample at its own stamp, so that
+//             samples arriving after their frame still count) ─► Calibration in force
+//   frame  ─► FrameSolver (eq. 4, product of exponentials, ISB / inter-segment angles)
 //
 // Input quaternions are judged once, by the assembler (check_unit_quaternion); the solver sees
 // only slerped unit readings. No clock, no thread, no log; no heap allocation per sample or
