@@ -118,7 +118,11 @@ std::size_t solve_recorded(const BodyModel& model, const SensorMap& map, const C
   std::vector<SensorId> expected;
   for (std::size_t k = 0; k < kSegmentCount; ++k)
     if (auto id = map.sensor_on(static_cast<SegmentId>(k))) expected.push_back(*id);
-  FrameAssembler assembler(expected, assembler_params);
+  // No arrival times offline (now = the sample's stamp): stamps are used as recorded, never
+  // mapped by the clock offset estimate (docs/time-sync.md).
+  FrameAssemblerParams offline = assembler_params;
+  offline.clock_offset.enabled = false;
+  FrameAssembler assembler(expected, offline);
   const FrameSolver solver(model, map, calibration, solver_params);
   // Every mapped sample in stamp order: the assembler then holds, when a frame's last sensor
   // reports at or after its time, exactly the samples the live one held to read it.

@@ -1,1 +1,1 @@
-target_sources(twistmocap_core PRIVATE frame_assembler.cpp)
+target_sources(twistmocap_core PRIVATE clock_offset.cpp frame_assembler.cpp)

@@ -38,10 +38,13 @@ FrameAssembler::FrameAssembler(std::vector<SensorId> expected, FrameAssemblerPar
     : expected_(std::move(expected)),
       params_(params),
       period_ns_(static_cast<std::int64_t>(std::llround(1e9 / params.frame_rate_hz))),
-      buffers_(expected_.size()) {}
+      buffers_(expected_.size()) {
+  for (Buffer& b : buffers_) b.clock = ClockOffsetEstimator(params_.clock_offset);
+}
 
 void FrameAssembler::reset() {
   buffers_.assign(expected_.size(), Buffer{});
+  for (Buffer& b : buffers_) b.clock = ClockOffsetEstimator(params_.clock_offset);
   next_frame_ns_.reset();
   sequence_ = 0;
   incomplete_ = 0;
@@ -53,7 +56,7 @@ std::optional<std::size_t> FrameAssembler::slot(SensorId s) const {
   return std::nullopt;
 }
 
-SampleVerdict FrameAssembler::add(SensorId sensor, std::uint64_t seq, std::int64_t stamp_ns,
+SampleVerdict FrameAssembler::add(SensorId sensor, std::uint64_t seq, std::int64_t sensor_stamp_ns,
                                   std::int64_t publish_ns, const Eigen::Quaterniond& q,
                                   std::int64_t now_ns) {
   const auto i = slot(sensor);
@@ -63,11 +66,21 @@ SampleVerdict FrameAssembler::add(SensorId sensor, std::uint64_t seq, std::int64
     case QuaternionCheck::NonUnit: return SampleVerdict::NonUnit;
     case QuaternionCheck::Unit: break;
   }
-  if (stamp_ns > now_ns + params_.future_tolerance_ns) return SampleVerdict::FutureStamp;
   Buffer& b = buffers_[*i];
+  // A re-delivered sample says nothing about the sender's clock now.
+  if (b.last_seq && seq == *b.last_seq) return SampleVerdict::Duplicate;
+  b.clock.observe(publish_ns, now_ns);
+  const std::int64_t stamp_ns = b.clock.to_receiver(sensor_stamp_ns);
+  if (stamp_ns > now_ns + params_.future_tolerance_ns) return SampleVerdict::FutureStamp;
   if (b.last_seq) {
-    if (seq == *b.last_seq) return SampleVerdict::Duplicate;
-    if (seq < *b.last_seq || stamp_ns <= b.newest().stamp_ns) return SampleVerdict::OutOfOrder;
+    if (stamp_ns <= b.newest().stamp_ns) return SampleVerdict::OutOfOrder;
+    if (seq < *b.last_seq) {
+      // Sequence back, stamp on: a restarted sender (numbering from 0 again) — or a sample that
+      // overtook others. Only the first is further on than the stale threshold: a process
+      // restart takes far longer, and a stale sensor's buffer is not interpolated across.
+      if (stamp_ns - b.newest().stamp_ns <= params_.stale_after_ns) return SampleVerdict::OutOfOrder;
+      ++b.restarts;
+    }
   }
   b.head = b.count == 0 ? 0 : (b.head + 1) % kDepth;
   b.ring[b.head] = Sample{stamp_ns, publish_ns, q.normalized()};
@@ -75,6 +88,13 @@ SampleVerdict FrameAssembler::add(SensorId sensor, std::uint64_t seq, std::int64
   b.last_seq = seq;
   if (!next_frame_ns_) next_frame_ns_ = ceil_to_grid(stamp_ns, period_ns_);
   return SampleVerdict::Accepted;
+}
+
+std::optional<SensorClock> FrameAssembler::sensor_clock(SensorId sensor) const {
+  const auto i = slot(sensor);
+  if (!i) return std::nullopt;
+  const Buffer& b = buffers_[*i];
+  return SensorClock{b.clock.offset_ns(), b.clock.correcting(), b.clock.correction_ns(), b.clock.steps(), b.restarts};
 }
 
 AssembledReading FrameAssembler::read(std::size_t i, std::int64_t t) const {
@@ -105,7 +125,7 @@ AssembledReading FrameAssembler::read(std::size_t i, std::int64_t t) const {
     r.quality = ReadingQuality::Held;
     r.earth_R_sensor = before->q;
     r.sample_stamp_ns = before->stamp_ns;
-      r.sample_publish_ns = before->publish_ns;
+    r.sample_publish_ns = before->publish_ns;
     return r;
   }
   if (after && after->stamp_ns - t <= period_ns_) {
@@ -113,7 +133,7 @@ AssembledReading FrameAssembler::read(std::size_t i, std::int64_t t) const {
     r.quality = ReadingQuality::Held;
     r.earth_R_sensor = after->q;
     r.sample_stamp_ns = after->stamp_ns;
-      r.sample_publish_ns = after->publish_ns;
+    r.sample_publish_ns = after->publish_ns;
     return r;
   }
   const Sample& n = before ? *before : *after;

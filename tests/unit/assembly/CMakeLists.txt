@@ -1,1 +1,3 @@
 twistmocap_unit_test(test_frame_assembler SOURCES test_frame_assembler.cpp LIBS twistmocap_core)
+twistmocap_unit_test(test_clock_offset SOURCES test_clock_offset.cpp LIBS twistmocap_core)
+twistmocap_unit_test(test_frame_assembler_clocks SOURCES test_frame_assembler_clocks.cpp LIBS twistmocap_core)

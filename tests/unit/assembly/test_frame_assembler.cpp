@@ -78,7 +78,7 @@ TEST(FrameAssembler, BadSamplesAreCountedAndNeverFused) {
   EXPECT_EQ(fa.add(7, 12, t0 + 2, t0, Eigen::Quaterniond(1.5, 0, 0, 0), t0), SampleVerdict::NonUnit);
   EXPECT_EQ(fa.add(99, 1, t0, t0, truth(7, t0), t0), SampleVerdict::UnknownSensor);
   EXPECT_EQ(fa.add(7, 10, t0 + 3, t0, truth(7, t0), t0), SampleVerdict::Duplicate);
-  EXPECT_EQ(fa.add(7, 9, t0 + 4, t0, truth(7, t0), t0), SampleVerdict::OutOfOrder);
+  EXPECT_EQ(fa.add(7, 9, t0 + 4, t0, truth(7, t0), t0), SampleVerdict::OutOfOrder);  // not a restart: within stale_after_ns
   EXPECT_EQ(fa.add(7, 13, t0 - 5, t0, truth(7, t0), t0), SampleVerdict::OutOfOrder);
   EXPECT_EQ(fa.add(7, 14, t0 + 10'000 * kMs, t0, truth(7, t0), t0), SampleVerdict::FutureStamp);
   // A slightly non-unit quaternion (within tolerance) is accepted and normalized.

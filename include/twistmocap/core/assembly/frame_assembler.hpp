@@ -7,8 +7,14 @@
 // Input is checked here, once, for every sample: non-finite or non-unit quaternions, unknown
 // sensors, duplicate or out-of-order sequence numbers and stamps from the future are rejected,
 // never fused; the verdict goes back to the caller, who keeps the health counts
-// (SubjectFusion's SensorHealth). Time comes in as arguments (sensor stamps and the caller's `now`);
-// the class reads no clock, starts no thread and allocates nothing per sample.
+// (SubjectFusion's SensorHealth). A restarted sender (its sequence numbers start again, its
+// stamps go on, beyond the stale threshold) is taken up again, not rejected for ever.
+//
+// Clocks (docs/time-sync.md): each sensor's clock offset is estimated from its publish stamps
+// and the caller's `now` (clock_offset.hpp); a sender off by more than the tolerance has its
+// stamps mapped onto the caller's clock before assembly, so frames are assembled on one clock.
+// Time comes in as arguments (sensor stamps and the caller's `now`); the class reads no clock,
+// starts no thread and allocates nothing per sample.
 
 #include <array>
 #include <cstdint>
@@ -17,6 +23,7 @@
 
 #include <Eigen/Geometry>
 
+#include "twistmocap/core/assembly/clock_offset.hpp"
 #include "twistmocap/core/body/sensor_map.hpp"
 #include "twistmocap/core/lie/unit_quaternion.hpp"
 
@@ -29,6 +36,7 @@ struct FrameAssemblerParams {
                                               ///< frame time is stale (2 periods = the IMU topic's deadline) [ns]
   std::int64_t future_tolerance_ns = 200'000'000;  ///< samples stamped further ahead of `now` are rejected [ns]
   double unit_norm_tolerance = kUnitNormTolerance;  ///< |‖q‖ − 1| above this is rejected as non-unit
+  ClockOffsetParams clock_offset{};           ///< per-sensor clock offset estimation (enabled: false = stamps as sent)
 };
 
 enum class SampleVerdict : std::uint8_t {
@@ -37,7 +45,8 @@ enum class SampleVerdict : std::uint8_t {
   NonUnit,
   UnknownSensor,
   Duplicate,    ///< same sequence number as the last accepted one
-  OutOfOrder,   ///< older sequence number or stamp than the last accepted one
+  OutOfOrder,   ///< older stamp than the last accepted one, or an older sequence number with a
+                ///< stamp within stale_after_ns of it (a restarted sender's stamps are further on)
   FutureStamp,
 };
 inline constexpr std::size_t kSampleVerdictCount = 7;
@@ -55,16 +64,26 @@ struct AssembledReading {
   SensorId sensor = 0;
   ReadingQuality quality = ReadingQuality::Missing;
   Eigen::Quaterniond earth_R_sensor = Eigen::Quaterniond::Identity();
-  std::int64_t sample_stamp_ns = 0;    ///< stamp of the newest sample used
-  std::int64_t sample_publish_ns = 0;  ///< its publish stamp (latency accounting)
+  std::int64_t sample_stamp_ns = 0;    ///< stamp of the newest sample used (on the frame's clock)
+  std::int64_t sample_publish_ns = 0;  ///< its publish stamp as the sender stamped it (latency accounting)
 };
 
 struct AssembledFrame {
   std::uint64_t sequence = 0;
-  std::int64_t stamp_ns = 0;              ///< frame time on the sensors' clock
+  std::int64_t stamp_ns = 0;              ///< frame time on the sensors' clock (the caller's for a
+                                          ///< sensor whose offset is being corrected)
   bool complete = false;                  ///< every non-stale sensor had a sample at or after stamp_ns
   std::int64_t newest_sample_publish_ns = 0;  ///< publish stamp of the sample that completed the frame
   std::vector<AssembledReading> readings; ///< one per expected sensor, in the order given at construction
+};
+
+/// One sensor's clock as the assembler sees it.
+struct SensorClock {
+  std::optional<std::int64_t> offset_ns;  ///< estimated offset + smallest transport delay (nullopt: no sample yet)
+  bool correcting = false;                ///< its stamps are mapped onto the caller's clock
+  std::int64_t correction_ns = 0;         ///< added to its stamps
+  std::uint64_t steps = 0;                ///< jumps of its clock adopted (violations)
+  std::uint64_t restarts = 0;             ///< times its sequence numbers started again
 };
 
 /// Samples offered for one sensor, by verdict.
@@ -81,7 +100,8 @@ class FrameAssembler {
   FrameAssembler(std::vector<SensorId> expected, FrameAssemblerParams params = {});
 
   /// Offers one sample; returns whether it was accepted. `publish_ns` is the sender's
-  /// publish stamp (kept for latency accounting), `now_ns` the receiver's clock.
+  /// publish stamp (latency accounting, and with `now_ns` the sender's clock offset), `now_ns`
+  /// the receiver's clock at the sample's arrival.
   SampleVerdict add(SensorId sensor, std::uint64_t seq, std::int64_t stamp_ns, std::int64_t publish_ns,
                     const Eigen::Quaterniond& earth_R_sensor, std::int64_t now_ns);
 
@@ -96,6 +116,8 @@ class FrameAssembler {
   std::uint64_t frames_released() const { return sequence_; }
   std::uint64_t frames_incomplete() const { return incomplete_; }
   std::int64_t period_ns() const { return period_ns_; }
+  /// The sensor's clock offset and restarts (nullopt for a sensor not expected).
+  std::optional<SensorClock> sensor_clock(SensorId sensor) const;
   void reset();
 
  private:
@@ -110,6 +132,8 @@ class FrameAssembler {
     std::size_t count = 0;  // samples held (≤ kDepth)
     std::size_t head = 0;   // index of the newest
     std::optional<std::uint64_t> last_seq;
+    ClockOffsetEstimator clock{ClockOffsetParams{}};
+    std::uint64_t restarts = 0;
     const Sample& newest() const { return ring[head]; }
     const Sample& at_age(std::size_t k) const { return ring[(head + kDepth - k) % kDepth]; }  // k = 0 newest
   };
