@@ -50,6 +50,7 @@ struct ImuOptions {
   bool hub = false;
   std::uint32_t hub_id = 1;
   std::string partition;
+  double clock_offset_ms = 0.0, clock_drift_ppm = 0.0;
 };
 
 std::shared_ptr<const MotionSource> load_motion(const ImuOptions& o, const BodyModel& model) {
@@ -116,6 +117,8 @@ int run_imu(const ImuOptions& o) {
   p.hub = o.hub;
   p.hub_id = o.hub_id;
   p.partition = o.partition;
+  p.clock_offset_ns = static_cast<std::int64_t>(std::llround(o.clock_offset_ms * 1e6));
+  p.clock_drift_ppm = o.clock_drift_ppm;
   const auto mounts = make_mounts(*model, map, o.placement, o.seed, o.random_headings);
 
   const bus::BusOptions bo = to_bus_options(o.bus, "twistmocap_imu_" + std::to_string(o.subject));
@@ -233,6 +236,15 @@ void register_imu(CLI::App& app, int& exit_code) {
                                          "several hubs, e.g. with --only-sensors)")
       ->needs(hub)
       ->capture_default_str();
+  sub->add_option("--clock-offset-ms", o->clock_offset_ms,
+                  "Test aid: stamp the samples as if this host's clock were off by this much [ms] (the fusion "
+                  "estimates and corrects offsets beyond 10 ms; docs/time-sync.md)")
+      ->check(CLI::Range(-3.6e6, 3.6e6))
+      ->group("Clock");
+  sub->add_option("--clock-drift-ppm", o->clock_drift_ppm,
+                  "Test aid: and as if it ran this many ppm fast (negative: slow) from the start")
+      ->check(CLI::Range(-1000.0, 1000.0))
+      ->group("Clock");
   sub->add_flag("--quiet", o->quiet, "No start and end lines");
   sub->add_option("--partition", o->partition,
                   "DDS partition of the samples, e.g. ward-a: only a fusion started with the same --partition "

@@ -148,6 +148,12 @@ void ImuNode::run() {
   const std::int64_t epoch = params_.motion_epoch_ns.value_or(tick);
   if (tick < epoch) tick = next_grid_point(epoch, period_ns_);
   const std::int64_t first_tick = tick;
+  // The stamps of a host whose clock is off and drifting (clock_offset_ns, clock_drift_ppm).
+  const auto host = [&](std::int64_t t) {
+    if (params_.clock_offset_ns == 0 && params_.clock_drift_ppm == 0.0) return t;
+    return t + params_.clock_offset_ns +
+           static_cast<std::int64_t>(std::llround(static_cast<double>(t - first_tick) * params_.clock_drift_ppm * 1e-6));
+  };
   epoch_ns_ = epoch;
   double start_s = static_cast<double>(tick - epoch) * 1e-9;
   if (params_.loop && duration > 0.0 && start_s > duration) start_s = std::fmod(start_s, duration);
@@ -170,7 +176,7 @@ void ImuNode::run() {
     const bool late = clock_() > tick + period_ns_;
     std::uint64_t published = 0, failures = 0, hubs = 0;
     if (I.hub_writer) I.hub.samples.clear();
-    const std::int64_t hub_stamp = clock_();
+    const std::int64_t hub_stamp = host(clock_());
     for (std::size_t i = 0; i < mounts.size(); ++i) {
       if (!I.active[i]) continue;
       if (params_.stop_sensor && mounts[i].sensor == *params_.stop_sensor && elapsed_s >= params_.stop_at_s - 1e-9)
@@ -179,13 +185,13 @@ void ImuNode::run() {
       s.subject_id = params_.subject_id;
       s.sensor_id = mounts[i].sensor;
       s.sequence_number = I.seq[i]++;
-      s.sensor_stamp_ns = tick;
+      s.sensor_stamp_ns = host(tick);
       if (I.hub_writer) {
         s.publish_stamp_ns = hub_stamp;
         I.hub.samples.push_back(s);
         continue;
       }
-      s.publish_stamp_ns = clock_();
+      s.publish_stamp_ns = host(clock_());
       if (I.writer->write(s)) ++published;
       else ++failures;
     }

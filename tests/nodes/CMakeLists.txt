@@ -84,3 +84,11 @@ twistmocap_unit_test(nodes_fusion_hub_test SOURCES fusion_hub_test.cpp LIBS twis
 twistmocap_nodes_test(nodes_hub_cli_test DOMAIN 161 LABELS "dds;cross_vendor" SOURCES hub_cli_test.cpp
   DEFINITIONS "TWISTMOCAP_CLI=\"$<TARGET_FILE:twistmocap>\"")
 add_dependencies(nodes_hub_cli_test twistmocap)
+# IMU node SIGKILLed and restarted, and IMU hosts on skewed clocks, as processes (issue 13:
+# imu_restart_test domains 60–61, clock_offset_process_test 62–63).
+twistmocap_nodes_test(nodes_imu_restart_test DOMAIN 60 LABELS dds SOURCES imu_restart_test.cpp
+  DEFINITIONS "TWISTMOCAP_CLI=\"$<TARGET_FILE:twistmocap>\"")
+add_dependencies(nodes_imu_restart_test twistmocap)
+twistmocap_nodes_test(nodes_clock_offset_process_test DOMAIN 62 LABELS dds SOURCES clock_offset_process_test.cpp
+  DEFINITIONS "TWISTMOCAP_CLI=\"$<TARGET_FILE:twistmocap>\"")
+add_dependencies(nodes_clock_offset_process_test twistmocap)

@@ -82,6 +82,12 @@ struct ImuNodeParams {
   /// DDS partition of the ImuSample (or hub) writer (empty: the default one). Scale-out: only a fusion
   /// reading this partition (FusionNodeParams::imu_partition) gets the samples (docs/scale-out.md).
   std::string partition;
+  /// Test aid (docs/time-sync.md): stamp the samples as if this host's clock were off by
+  /// clock_offset_ns and ran clock_drift_ppm fast (negative: slow) from the first tick on. The
+  /// motion and the ticks stay on the true clock (the subject moves in real time); only the
+  /// sensor and publish stamps on the wire are the skewed host's.
+  std::int64_t clock_offset_ns = 0;
+  double clock_drift_ppm = 0.0;
 };
 
 /// Per sensor: what was published so far.
