@@ -151,6 +151,19 @@ class SkeletonLog {
   std::vector<SkeletonSeen> seen_;
 };
 
+/// "calibrated 1 valid 111…, stale 000…" of the newest frame (for failure messages).
+inline std::string describe(const std::vector<SkeletonSeen>& seen) {
+  if (seen.empty()) return "no skeleton received";
+  const SkeletonSeen& s = seen.back();
+  std::string v, st;
+  for (std::size_t i = 0; i < bus::kSegments; ++i) {
+    v += s.valid[i] ? '1' : '0';
+    st += s.stale[i] ? '1' : '0';
+  }
+  return std::to_string(seen.size()) + " skeletons, newest: calibrated " + (s.calibrated ? "1" : "0") + " valid " + v +
+         " stale " + st;
+}
+
 inline const char* vendor_name(bus::Vendor v) { return v == bus::Vendor::FastDds ? "fastdds" : "cyclone"; }
 
 }  // namespace twistmocap::nodes::test

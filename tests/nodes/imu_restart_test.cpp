@@ -29,8 +29,11 @@ constexpr std::int64_t kMs = 1'000'000;
 // lands anywhere in a 25 ms tick) plus delivery. Asserted with a margin of 2× for a loaded
 // CI machine; the measured figures are printed.
 constexpr std::int64_t kStaleBound = 150 * kMs;
-// The 1 s, with a margin for process start-up on a loaded machine (2×); printed.
+// The 1 s, with a margin for process start-up on a loaded machine (2×); printed. Fast
+// DDS 2.9 discovers a new participant from its 5 initial announcements (100 ms apart) or else
+// from the next periodic one (every 3 s): measured 0.3–2.3 s on this machine, so 4 s there.
 constexpr std::int64_t kRecoverBound = 2000 * kMs;
+constexpr std::int64_t kRecoverBoundFastDds = 4000 * kMs;
 
 bool half_valid(const SkeletonSeen& s, std::size_t from, std::size_t to) {
   for (std::size_t i = from; i < to; ++i)
@@ -57,7 +60,7 @@ class ImuRestart : public ::testing::TestWithParam<bus::Vendor> {
   }
   std::vector<std::string> imu_args(const char* sensors, std::int64_t epoch) const {
     return {"imu", "--dds", vendor_name(GetParam()), "--domain", domain_, "--source", "quaternion", "--motion",
-            "full_body", "--still-start-s", "0", "--calibration-still", "1", "--loop", "--duration", "30",
+            "full_body", "--still-start-s", "0", "--calibration-still", "1.5", "--loop", "--duration", "30",
             "--only-sensors", sensors, "--epoch-ns", std::to_string(epoch), "--quiet"};
   }
   fs::path dir_;
@@ -74,7 +77,8 @@ TEST_P(ImuRestart, KilledHalfIsStaleAtFullRateAndValidAgainAfterRestart) {
   auto b = std::make_unique<CliProcess>(imu_args("9-15", epoch), dir_, "imu_b");
 
   // Calibrated (N- then T-pose, ~4 s in) and every segment valid.
-  ASSERT_TRUE(log.wait_for(all_valid, std::chrono::seconds(20))) << fusion.err() << a->err() << b->err();
+  ASSERT_TRUE(log.wait_for(all_valid, std::chrono::seconds(20)))
+      << describe(log.seen()) << "\n" << fusion.err() << a->err() << b->err();
   std::this_thread::sleep_for(std::chrono::milliseconds(1000));
 
   // --- kill ---
@@ -105,7 +109,7 @@ TEST_P(ImuRestart, KilledHalfIsStaleAtFullRateAndValidAgainAfterRestart) {
               vendor_name(v), stale_wall_ms, stale_frame_ms,
               static_cast<double>(stale->stamp_ns - last_valid_stamp) / 1e6, recover_wall_ms);
   EXPECT_LE(stale->arrival_ns - killed, kStaleBound);
-  EXPECT_LE(back->arrival_ns - restarted, kRecoverBound);
+  EXPECT_LE(back->arrival_ns - restarted, v == bus::Vendor::FastDds ? kRecoverBoundFastDds : kRecoverBound);
 
   // 40 Hz throughout, from a second before the kill to the end: no frame stamp missing, and
   // 40 ± 2 frames arrive in every whole second.
@@ -130,8 +134,11 @@ TEST_P(ImuRestart, KilledHalfIsStaleAtFullRateAndValidAgainAfterRestart) {
   // The first half valid in every frame; the second half stale in every frame between the
   // first stale one and the restart, never invalid-but-not-stale while dead.
   for (const auto& s : window) {
-    EXPECT_TRUE(half_valid(s, 0, 8)) << s.stamp_ns;
-    if (s.stamp_ns >= stale->stamp_ns && s.arrival_ns < restarted) EXPECT_TRUE(second_half_stale(s)) << s.stamp_ns;
+    EXPECT_TRUE(half_valid(s, 0, 8)) << describe({s});
+    if (s.stamp_ns >= stale->stamp_ns && s.arrival_ns < restarted) {
+      EXPECT_TRUE(second_half_stale(s)) << (s.stamp_ns - stale->stamp_ns) / kMs << " ms after the first stale frame, "
+                                        << (restarted - s.arrival_ns) / kMs << " ms before the restart: " << describe({s});
+    }
   }
 }
 
