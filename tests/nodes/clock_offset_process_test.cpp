@@ -44,9 +44,7 @@ TEST(ClockOffsetProcess, SkewedImuHostsGiveTheInSyncFrames) {
   {
     CliProcess fusion({"fusion", "--dds", vendor_name(v), "--domain", domain, "--duration", "30", "--quiet"}, dir,
                       "fusion");
-    std::vector<std::unique_ptr<SkeletonLog>> logs;
-    for (std::uint32_t subject = 1; subject <= 3; ++subject)
-      logs.push_back(std::make_unique<SkeletonLog>(v, subject, std::stoi(domain)));
+    SkeletonLog log(v, 0, std::stoi(domain));
     const std::int64_t epoch = realtime_ns() + 1500 * kMs;
     std::vector<std::unique_ptr<CliProcess>> imus;
     const std::vector<std::vector<std::string>> skew = {{}, {"--clock-offset-ms", "1000"},
@@ -62,8 +60,8 @@ TEST(ClockOffsetProcess, SkewedImuHostsGiveTheInSyncFrames) {
       }
     // Calibrated and all valid, every subject; then 3 s of frames to compare.
     for (std::uint32_t subject = 1; subject <= 3; ++subject)
-      EXPECT_TRUE(logs[subject - 1]->wait_for(all_valid, std::chrono::seconds(20)))
-          << "subject " << subject << " never calibrated with every segment valid: " << describe(logs[subject - 1]->seen())
+      EXPECT_TRUE(log.wait_for(all_valid, std::chrono::seconds(20), subject))
+          << "subject " << subject << " never calibrated with every segment valid: " << describe(log.seen(subject))
           << "\n"
           << fusion.err() << imus[2 * subject - 1]->err();
     if (HasFailure()) return;
@@ -71,7 +69,7 @@ TEST(ClockOffsetProcess, SkewedImuHostsGiveTheInSyncFrames) {
 
     std::map<std::int64_t, SkeletonSeen> reference;
     std::int64_t from = 0;
-    for (const auto& s : logs[0]->seen())
+    for (const auto& s : log.seen(1))
       if (all_valid(s)) {
         reference[s.stamp_ns] = s;
         if (from == 0) from = s.stamp_ns;
@@ -79,7 +77,7 @@ TEST(ClockOffsetProcess, SkewedImuHostsGiveTheInSyncFrames) {
     for (std::uint32_t subject = 2; subject <= 3; ++subject) {
       std::size_t compared = 0, invalid = 0, off = 0;
       std::vector<double> diffs;  // per frame: the largest ISB angle difference
-      for (const auto& s : logs[subject - 1]->seen()) {
+      for (const auto& s : log.seen(subject)) {
         if (s.stamp_ns < from) continue;  // from the reference's first fully valid frame
         const auto r = reference.find(s.stamp_ns);
         if (r == reference.end()) continue;

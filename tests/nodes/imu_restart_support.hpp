@@ -92,6 +92,7 @@ class CliProcess {
 
 /// What the test keeps of a skeleton, with its arrival on the reader's wall clock.
 struct SkeletonSeen {
+  std::uint32_t subject = 0;
   std::int64_t arrival_ns = 0;
   std::uint64_t sequence = 0;
   std::int64_t stamp_ns = 0;
@@ -100,7 +101,9 @@ struct SkeletonSeen {
   std::array<bus::JointState, bus::kJoints> joints{};
 };
 
-/// A reliable Skeleton reader on loopback, keeping every frame of `subject`.
+/// A reliable Skeleton reader on loopback, keeping every frame of `subject` (0: of every subject).
+/// One participant per test process: several readers of one vendor in one process are not
+/// what the nodes do.
 class SkeletonLog {
  public:
   SkeletonLog(bus::Vendor vendor, std::uint32_t subject, int domain) {
@@ -110,8 +113,9 @@ class SkeletonLog {
     bus::ReaderOptions<bus::Skeleton> o;
     o.qos = bus::QosProfile::SkeletonReliable;
     o.on_sample = [this, subject](const bus::Skeleton& k) {
-      if (k.subject_id != subject) return;
+      if (subject != 0 && k.subject_id != subject) return;
       SkeletonSeen s;
+      s.subject = k.subject_id;
       s.arrival_ns = realtime_ns();
       s.sequence = k.frame_sequence;
       s.stamp_ns = k.frame_stamp_ns;
@@ -126,18 +130,27 @@ class SkeletonLog {
     };
     reader_ = participant_->make_reader<bus::Skeleton>(o);
   }
-  std::vector<SkeletonSeen> seen() const {
+  /// The frames kept (of `subject` only, unless 0).
+  std::vector<SkeletonSeen> seen(std::uint32_t subject = 0) const {
     std::lock_guard lock(mutex_);
-    return seen_;
+    if (subject == 0) return seen_;
+    std::vector<SkeletonSeen> v;
+    for (const auto& s : seen_)
+      if (s.subject == subject) v.push_back(s);
+    return v;
   }
-  /// Waits (polling) until pred holds for the newest frame; returns it.
+  /// Waits (polling) until pred holds for the newest frame (of `subject`, unless 0); returns it.
   template <class Pred>
-  std::optional<SkeletonSeen> wait_for(Pred pred, std::chrono::milliseconds timeout) const {
+  std::optional<SkeletonSeen> wait_for(Pred pred, std::chrono::milliseconds timeout, std::uint32_t subject = 0) const {
     const auto end = std::chrono::steady_clock::now() + timeout;
     while (std::chrono::steady_clock::now() < end) {
       {
         std::lock_guard lock(mutex_);
-        if (!seen_.empty() && pred(seen_.back())) return seen_.back();
+        for (auto it = seen_.rbegin(); it != seen_.rend(); ++it)
+          if (subject == 0 || it->subject == subject) {
+            if (pred(*it)) return *it;
+            break;
+          }
       }
       std::this_thread::sleep_for(std::chrono::milliseconds(2));
     }
