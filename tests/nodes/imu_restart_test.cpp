@@ -69,8 +69,14 @@ class ImuRestart : public ::testing::TestWithParam<bus::Vendor> {
 
 TEST_P(ImuRestart, KilledHalfIsStaleAtFullRateAndValidAgainAfterRestart) {
   const bus::Vendor v = GetParam();
-  CliProcess fusion({"fusion", "--dds", vendor_name(v), "--domain", domain_, "--duration", "40", "--quiet"}, dir_,
-                    "fusion");
+  std::vector<std::string> fusion_args{"fusion", "--dds", vendor_name(v), "--domain", domain_, "--duration", "40",
+                                       "--quiet"};
+  // For measurements: e.g. TWISTMOCAP_TEST_STALE_MS=30 (the fusion's --stale-ms).
+  if (const char* e = std::getenv("TWISTMOCAP_TEST_STALE_MS"); e && *e) {
+    fusion_args.push_back("--stale-ms");
+    fusion_args.push_back(e);
+  }
+  CliProcess fusion(fusion_args, dir_, "fusion");
   SkeletonLog log(v, 1, std::stoi(domain_));
   const std::int64_t epoch = realtime_ns() + 1500 * kMs;  // both halves from motion time 0
   auto a = std::make_unique<CliProcess>(imu_args("1-8", epoch), dir_, "imu_a");
