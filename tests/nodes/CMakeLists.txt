@@ -92,3 +92,5 @@ add_dependencies(nodes_imu_restart_test twistmocap)
 twistmocap_nodes_test(nodes_clock_offset_process_test DOMAIN 62 LABELS dds SOURCES clock_offset_process_test.cpp
   DEFINITIONS "TWISTMOCAP_CLI=\"$<TARGET_FILE:twistmocap>\"")
 add_dependencies(nodes_clock_offset_process_test twistmocap)
+# The IMU node's skewed-clock stamps (--clock-offset-ms, --clock-drift-ppm) on a fake bus: no DDS.
+twistmocap_unit_test(nodes_clock_offset_imu_node_test SOURCES clock_offset_imu_node_test.cpp LIBS twistmocap_nodes)
