@@ -5,6 +5,8 @@
 #include <algorithm>
 #include <cctype>
 #include <cstdlib>
+#include <filesystem>
+#include <fstream>
 
 #include "twistmocap/bus/error.hpp"
 
@@ -90,6 +92,34 @@ Vendor default_vendor() {
   }
 }
 
+SecurityFiles security_files(const std::string& dir) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  const fs::path root = fs::absolute(dir, ec);
+  if (ec || !fs::is_directory(root, ec))
+    throw BusError("security enclave '" + dir + "' is not a directory (make one with `twistmocap security init`)");
+  auto file = [&](const char* name) {
+    const fs::path p = root / name;
+    if (!fs::is_regular_file(p, ec) || !std::ifstream(p).good())
+      throw BusError("security enclave '" + dir + "' lacks " + name + " (" + p.string() + ")");
+    return p.lexically_normal().string();
+  };
+  SecurityFiles f;
+  f.identity_ca = file("identity_ca.cert.pem");
+  f.certificate = file("cert.pem");
+  f.private_key = file("key.pem");
+  f.permissions_ca = file("permissions_ca.cert.pem");
+  f.governance = file("governance.p7s");
+  f.permissions = file("permissions.p7s");
+  if (fs::is_regular_file(root / "crl.pem", ec)) f.crl = file("crl.pem");
+  // Both vendors take the paths inside URIs and property values: keep to plain characters.
+  for (const std::string* p : {&f.identity_ca, &f.certificate, &f.private_key, &f.permissions_ca, &f.governance,
+                               &f.permissions, &f.crl})
+    if (p->find_first_of(",;<>\"&\'") != std::string::npos)
+      throw BusError("security enclave path '" + *p + "' must not contain , ; < > & quotes");
+  return f;
+}
+
 void validate(const BusOptions& o) {
   // RTPS port = 7400 + 250 * domain + offsets must stay below 65536.
   if (o.domain_id < 0 || o.domain_id > 232)
@@ -124,6 +154,7 @@ void validate(const BusOptions& o) {
         return std::isalnum(c) || c == '-' || c == '_' || c == '.' || c == '/';
       }))
     throw BusError("participant name '" + o.name + "' must be 1..200 of [A-Za-z0-9_./-]");
+  if (o.security_dir) security_files(*o.security_dir);
 }
 
 }  // namespace twistmocap::bus

@@ -36,6 +36,10 @@ void add_bus_options(CLI::App& sub, BusCliOptions& o) {
                  "host:port of a discovery server (`twistmocap discovery-server`; repeatable, the i-th is server "
                  "id i, \"\" skips an id; discovery server)")
       ->group(g);
+  sub.add_option("--security", o.security_dir,
+                 "DDS-Security enclave directory (identity_ca.cert.pem, cert.pem, key.pem, permissions_ca.cert.pem, "
+                 "governance.p7s, permissions.p7s; `twistmocap security init` makes them; docs/security.md)")
+      ->group(g);
 }
 
 bus::BusOptions to_bus_options(const BusCliOptions& o, const std::string& participant_name) try {
@@ -46,6 +50,7 @@ bus::BusOptions to_bus_options(const BusCliOptions& o, const std::string& partic
   b.interface_address = o.interface_address;
   b.peers = o.peers;
   b.discovery_servers = o.discovery_servers;
+  b.security_dir = o.security_dir;
   b.name = participant_name;
   // --peer (--discovery-server) without --discovery: the user clearly meant peers (server).
   if (!o.peers.empty() && o.discovery == bus::Discovery::Localhost) b.discovery = bus::Discovery::Peers;
@@ -66,6 +71,7 @@ bus::BusOptions to_bus_options_for_server(const BusCliOptions& o, const std::str
   b.discovery = bus::Discovery::Server;
   b.discovery_servers = fellow_servers;
   b.serve_discovery = bus::DiscoveryServerRole{listen, id};
+  b.security_dir = o.security_dir;
   // Only the listening interface (all of them for 0.0.0.0).
   const std::string host = bus::parse_host_port(listen).host;
   if (host != "0.0.0.0") b.interface_address = host;
@@ -82,6 +88,7 @@ std::string describe(const bus::BusOptions& o) {
   for (const auto& p : o.peers) s += ", peer " + p;
   for (std::size_t i = 0; i < o.discovery_servers.size(); ++i)
     if (!o.discovery_servers[i].empty()) s += ", server " + std::to_string(i) + " at " + o.discovery_servers[i];
+  if (o.security_dir) s += ", security " + *o.security_dir;
   return s;
 }
 

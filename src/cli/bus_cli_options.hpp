@@ -1,6 +1,6 @@
 #pragma once
 // What every bus-using command shares: the DDS options (--dds, --domain, --discovery,
-// --interface, --peer, --discovery-server) turned into bus::BusOptions, and one error-to-exit-code mapping.
+// --interface, --peer, --discovery-server, --security) turned into bus::BusOptions, and one error-to-exit-code mapping.
 // (SIGINT/SIGTERM: signals.hpp; --body/--height/--sensors: subject_options.hpp.)
 
 #include <cstdint>
@@ -22,6 +22,7 @@ struct BusCliOptions {
   std::string interface_address;
   std::vector<std::string> peers;
   std::vector<std::string> discovery_servers;  ///< host:port, for --discovery server
+  std::optional<std::string> security_dir;     ///< --security: DDS-Security enclave (docs/security.md)
 };
 
 /// Adds the options to a subcommand (group "DDS").

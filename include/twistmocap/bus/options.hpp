@@ -50,7 +50,24 @@ struct BusOptions {
   /// of discovery_servers, if any, are its fellow servers). Fast DDS only.
   std::optional<DiscoveryServerRole> serve_discovery{};
   std::string name = "twistmocap"; ///< participant name, shown by discovery tools
+  /// DDS-Security (docs/security.md): an SROS2-style enclave directory (`twistmocap security
+  /// init` makes them), see SecurityFiles. nullopt: no security (the default).
+  std::optional<std::string> security_dir{};
 };
+
+/// The files of an enclave, as absolute paths. DDS-Security's builtin plugins of both vendors
+/// (PKI-DH, Access-Permissions, AES-GCM-GMAC) read them when the participant is created.
+struct SecurityFiles {
+  std::string identity_ca;     ///< identity_ca.cert.pem: the CA that signed every identity
+  std::string certificate;     ///< cert.pem: this participant's identity
+  std::string private_key;     ///< key.pem: its private key (unencrypted PEM)
+  std::string permissions_ca;  ///< permissions_ca.cert.pem: the CA that signed the two documents
+  std::string governance;      ///< governance.p7s: the domain's protection rules (S/MIME signed)
+  std::string permissions;     ///< permissions.p7s: what this identity may publish/subscribe
+  std::string crl;             ///< crl.pem if present (revoked identities), else empty
+};
+/// The enclave `dir`'s files; throws BusError naming the first one missing or unreadable.
+SecurityFiles security_files(const std::string& dir);
 
 /// "fastdds" | "cyclone" (also "fast-dds", "fastrtps", "cyclonedds"; case-insensitive).
 /// Throws BusError naming the valid choices.
@@ -73,8 +90,8 @@ HostPort parse_host_port(std::string_view text);
 Vendor default_vendor();
 
 /// Checks the combination (domain range, subnet needs an interface address, peers needs a
-/// peer, server needs a server and Fast DDS, addresses well-formed); throws BusError with a
-/// one-line reason.
+/// peer, server needs a server and Fast DDS, addresses well-formed, the security enclave
+/// complete); throws BusError with a one-line reason.
 void validate(const BusOptions& options);
 
 }  // namespace twistmocap::bus

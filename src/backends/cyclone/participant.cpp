@@ -267,17 +267,45 @@ void apply_ros2(const Setup& setup, dds_qos_t* q) {
   if (setup.ros2) dds_qset_userdata(q, setup.user_data.data(), setup.user_data.size());
 }
 
+/// DDS-Security (docs/security.md): Cyclone's builtin plugins (libdds_security_{auth,ac,crypto},
+/// loaded by plain name) configured by participant QoS properties, files as file: URIs.
+void apply_security(const bus::BusOptions& o, dds_qos_t* q) {
+  if (!o.security_dir) return;
+  const bus::SecurityFiles f = bus::security_files(*o.security_dir);
+  auto set = [&](const std::string& name, const std::string& value) { dds_qset_prop(q, name.c_str(), value.c_str()); };
+  for (const char* plugin : {"auth", "access", "crypto"}) {
+    const std::string kind = plugin, base = "dds.sec." + kind + ".library.";
+    const std::string lib = kind == "access" ? "ac" : kind;
+    const std::string fn = kind == "auth" ? "authentication" : kind == "access" ? "access_control" : "crypto";
+    set(base + "path", "dds_security_" + lib);
+    set(base + "init", "init_" + fn);
+    set(base + "finalize", "finalize_" + fn);
+  }
+  set("dds.sec.auth.identity_ca", "file:" + f.identity_ca);
+  set("dds.sec.auth.identity_certificate", "file:" + f.certificate);
+  set("dds.sec.auth.private_key", "file:" + f.private_key);
+  if (!f.crl.empty()) set("org.eclipse.cyclonedds.sec.auth.crl", "file:" + f.crl);
+  set("dds.sec.access.permissions_ca", "file:" + f.permissions_ca);
+  set("dds.sec.access.governance", "file:" + f.governance);
+  set("dds.sec.access.permissions", "file:" + f.permissions);
+}
+
 class Core {
  public:
   explicit Core(const bus::BusOptions& o) : domain_id_(o.domain_id) {
     DomainRegistry::instance().acquire(o.domain_id, full_config(o));
     QosHandle qos;
     dds_qset_entity_name(qos.q, o.name.c_str());
+    apply_security(o, qos.q);
     const dds_entity_t p = dds_create_participant(static_cast<dds_domainid_t>(o.domain_id), qos.q, nullptr);
     if (p < 0) {
       DomainRegistry::instance().release(o.domain_id);
       throw bus::BusError("Cyclone: cannot create a participant on domain " +
-                          std::to_string(o.domain_id) + ": " + error_text(p));
+                          std::to_string(o.domain_id) + ": " + error_text(p) +
+                          (o.security_dir ? " (security enclave " + *o.security_dir +
+                                                ": expired or foreign certificate, or permissions not valid now or "
+                                                "not for this domain?)"
+                                          : std::string()));
     }
     participant_ = std::make_unique<Entity>(p);
   }

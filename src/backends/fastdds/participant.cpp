@@ -221,6 +221,26 @@ void apply_discovery(const bus::BusOptions& o, dds::DomainParticipantQos& qos) {
   }
 }
 
+/// DDS-Security (docs/security.md): Fast DDS 2.9's builtin plugins, configured by participant
+/// properties; the files as file:// URIs with absolute paths (relative ones were not found).
+void apply_security(const bus::BusOptions& o, dds::DomainParticipantQos& qos) {
+  if (!o.security_dir) return;
+  const bus::SecurityFiles f = bus::security_files(*o.security_dir);
+  auto& p = qos.properties().properties();
+  auto set = [&](const std::string& name, const std::string& value) { p.emplace_back(name, value); };
+  const std::string auth = "dds.sec.auth.builtin.PKI-DH.", access = "dds.sec.access.builtin.Access-Permissions.";
+  set("dds.sec.auth.plugin", "builtin.PKI-DH");
+  set(auth + "identity_ca", "file://" + f.identity_ca);
+  set(auth + "identity_certificate", "file://" + f.certificate);
+  set(auth + "private_key", "file://" + f.private_key);
+  if (!f.crl.empty()) set(auth + "identity_crl", "file://" + f.crl);
+  set("dds.sec.access.plugin", "builtin.Access-Permissions");
+  set(access + "permissions_ca", "file://" + f.permissions_ca);
+  set(access + "governance", "file://" + f.governance);
+  set(access + "permissions", "file://" + f.permissions);
+  set("dds.sec.crypto.plugin", "builtin.AES-GCM-GMAC");
+}
+
 template <class Qos>
 void apply_common(const bus::QosSpec& q, Qos& qos) {
   qos.reliability().kind = q.reliability == bus::Reliability::Reliable
@@ -365,11 +385,16 @@ class Core {
     dds::DomainParticipantQos qos;
     factory->get_default_participant_qos(qos);
     apply_discovery(o, qos);
+    apply_security(o, qos);
+    secure_ = o.security_dir.has_value();
     qos.name(o.name);
     participant_ = factory->create_participant(static_cast<dds::DomainId_t>(o.domain_id), qos);
     if (participant_ == nullptr)
-      throw bus::BusError("Fast DDS: cannot create a participant on domain " +
-                          std::to_string(o.domain_id));
+      throw bus::BusError("Fast DDS: cannot create a participant on domain " + std::to_string(o.domain_id) +
+                          (o.security_dir ? " with security enclave " + *o.security_dir +
+                                                " (expired or foreign certificate, or permissions not valid now or "
+                                                "not for this domain?)"
+                                          : std::string()));
     publisher_ = participant_->create_publisher(dds::PUBLISHER_QOS_DEFAULT);
     subscriber_ = participant_->create_subscriber(dds::SUBSCRIBER_QOS_DEFAULT);
     if (publisher_ == nullptr || subscriber_ == nullptr) {
@@ -392,6 +417,9 @@ class Core {
 
   Core(const Core&) = delete;
   Core& operator=(const Core&) = delete;
+
+  /// Why an endpoint may be refused: " (not permitted …)" with security, else "".
+  std::string refusal_hint() const { return secure_ ? " (not permitted by this identity's permissions?)" : ""; }
 
   template <class PubSub>
   dds::Topic* acquire_topic(const std::string& name) {
@@ -452,6 +480,7 @@ class Core {
     dds::Topic* topic;
     int users;
   };
+  bool secure_ = false;
   dds::DomainParticipant* participant_ = nullptr;
   dds::Publisher* publisher_ = nullptr;
   dds::Subscriber* subscriber_ = nullptr;
@@ -486,7 +515,7 @@ class FastWriter {
     writer_ = publisher_->create_datawriter(topic, qos, &listener_, dds::StatusMask::publication_matched());
     if (writer_ == nullptr) {
       core_->release_topic(topic_name_);
-      throw bus::BusError("Fast DDS: cannot create a writer on " + topic_name_);
+      throw bus::BusError("Fast DDS: cannot create a writer on " + topic_name_ + core_->refusal_hint());
     }
   }
   ~FastWriter() {
@@ -554,7 +583,7 @@ class FastReader {
     reader_ = subscriber_->create_datareader(topic, qos, &listener_, dds::StatusMask::all());
     if (reader_ == nullptr) {
       core_->release_topic(topic_name_);
-      throw bus::BusError("Fast DDS: cannot create a reader on " + topic_name_);
+      throw bus::BusError("Fast DDS: cannot create a reader on " + topic_name_ + core_->refusal_hint());
     }
   }
   ~FastReader() {
