@@ -11,7 +11,7 @@ PKGS=(
   libfastrtps-dev libfastcdr-dev fastddsgen default-jre-headless fastdds-tools
   cyclonedds-dev cyclonedds-tools
   iproute2
-  tcpdump tshark
+  tcpdump tshark openssl
   chromium
 )
 missing=()

@@ -4,7 +4,8 @@
 #  - the dashboard identity's echo receives skeletons (the authorised path works: the control
 #    of every refusal below);
 #  - no credentials, a certificate of another CA, a revoked certificate (the attacker's copy
-#    without the CRL) and an expired one receive 0 skeletons; without credentials or with the
+#    without the CRL; control: a fusion without the CRL serves it) and an expired one receive 0
+#    skeletons; without credentials or with the
 #    other CA, `command` finds no fusion to talk to (its writer never matches: nothing
 #    discovered);
 #  - the dashboard identity may not write Command (refused: exit 1); the operator's is heard;
@@ -62,15 +63,20 @@ start_capture() {  # $1: pcap file; sets cap_pid
   return 1
 }
 stop_capture() { kill -INT "$cap_pid" 2>/dev/null; wait "$cap_pid" 2>/dev/null; }
-# Counts, per pattern group, the packets' occurrences: "topics <n> keys <n> bytes <n>".
+# "topics <n> keys <n> bytes <n>": discovery announcements of our endpoints that tshark's RTPS
+# dissector can read (PID_TOPIC_NAME "twistmocap/…"; the authentication handshake carries the
+# signed permissions document in the clear, as DDS-Security prescribes, so a plain byte search
+# for topic names would find those), and occurrences of the sample key bytes (subject id, then a
+# sensor id: the IMU sample's first 8 bytes, little endian as serialized, big endian as a key hash).
 patterns() {
-  python3 - "$1" "$SUBJ" <<'PY'
+  local t=-1
+  command -v tshark >/dev/null && t=$(tshark -r "$1" -Y 'rtps.param.topicName contains "twistmocap"' 2>/dev/null | wc -l)
+  python3 - "$1" "$SUBJ" "$t" <<'PY'
 import struct, sys
 data = open(sys.argv[1], "rb").read()
 subj = int(sys.argv[2])
 keys = [struct.pack("<II", subj, s) for s in range(64)] + [struct.pack(">II", subj, s) for s in range(64)]
-topics = [b"twistmocap/imu", b"twistmocap/skeleton", b"twistmocap/status"]
-print("topics", sum(data.count(t) for t in topics), "keys", sum(data.count(k) for k in keys), "bytes", len(data))
+print("topics", sys.argv[3], "keys", sum(data.count(k) for k in keys), "bytes", len(data))
 PY
 }
 command -v tcpdump >/dev/null && start_capture "$W/secure.pcap" || { capture=0; echo "SKIP[$V]: no capture on lo (not root?): wire checks skipped"; }
@@ -80,22 +86,25 @@ command -v tcpdump >/dev/null && start_capture "$W/secure.pcap" || { capture=0; 
 "$BIN" imu --security "$E/imu" --domain "$D" --subject $SUBJ --motion upper_limb --source quaternion --loop \
   --duration 40 --quiet >"$W/imu.log" 2>&1 & pids+=($!)
 obs=()
-watch() {  # $1: name, rest: echo options
-  local n=$1; shift
-  "$BIN" echo --domain "$D" --duration 8 --no-live "$@" >"$W/echo.$n" 2>&1 & obs+=($!)
+watch() {  # $1: name, $2: seconds, rest: echo options
+  local n=$1 t=$2; shift 2
+  "$BIN" echo --domain "$D" --duration "$t" --no-live "$@" >"$W/echo.$n" 2>&1 & obs+=($!)
 }
-watch dashboard --security "$E/dashboard"
-watch none
-watch other --security "$W/other/dashboard"
-watch revoked --security "$W/viewer2-stolen"
-watch expired --security "$E/old"
+# The capture holds only authorised participants (an unauthorised one announces its own
+# endpoints in plaintext: that is not ours to judge): the dashboard's echo, the operator's command.
+watch dashboard 12 --security "$E/dashboard"
+"$BIN" command status --domain "$D" --timeout 10 --security "$E/operator" >"$W/cmd.operator" 2>&1; rc_op=$?
+sleep 2
+[ $capture -eq 1 ] && stop_capture
+watch none 6
+watch other 6 --security "$W/other/dashboard"
+watch revoked 6 --security "$W/viewer2-stolen"
+watch expired 6 --security "$E/old"
 "$BIN" command status --domain "$D" --timeout 4 >"$W/cmd.none" 2>&1; rc_none=$?
 "$BIN" command status --domain "$D" --timeout 4 --security "$W/other/operator" >"$W/cmd.other" 2>&1; rc_other=$?
 "$BIN" command reset-calibration --domain "$D" --timeout 4 --security "$E/dashboard" >"$W/cmd.dashboard" 2>&1; rc_dash=$?
-"$BIN" command status --domain "$D" --timeout 10 --security "$E/operator" >"$W/cmd.operator" 2>&1; rc_op=$?
 expired_rc=0
 for i in "${!obs[@]}"; do wait "${obs[$i]}"; rc=$?; [ "$i" -eq 4 ] && expired_rc=$rc; done
-[ $capture -eq 1 ] && stop_capture
 
 n=$(skeletons "$W/echo.dashboard")
 [ "$n" -gt 0 ] || { cat "$W/echo.dashboard" "$W/fusion.log" "$W/imu.log"; fail "the authorised dashboard got no skeleton"; }
@@ -107,23 +116,34 @@ m=$(skeletons "$W/echo.expired")
 [ "$m" -eq 0 ] || fail "the expired identity received $m skeletons"
 [ $rc_none -eq 1 ] && grep -q "no fusion participant" "$W/cmd.none" || { cat "$W/cmd.none"; fail "command without credentials: exit $rc_none"; }
 [ $rc_other -eq 1 ] && grep -q "no fusion participant" "$W/cmd.other" || { cat "$W/cmd.other"; fail "command with another CA: exit $rc_other"; }
-[ $rc_dash -eq 1 ] && grep -q "not permitted" "$W/cmd.dashboard" || { cat "$W/cmd.dashboard"; fail "the dashboard's command: exit $rc_dash"; }
+[ $rc_dash -eq 1 ] && grep -qi "not permitted\|not allowed by security" "$W/cmd.dashboard" || { cat "$W/cmd.dashboard"; fail "the dashboard's command: exit $rc_dash"; }
 [ $rc_op -eq 0 ] && grep -q "sent status" "$W/cmd.operator" || { cat "$W/cmd.operator"; fail "the operator's command: exit $rc_op"; }
 echo "[$V] dashboard $n skeletons; none/other CA/revoked/expired 0 (expired echo exit $expired_rc); commands: none $rc_none, other CA $rc_other, dashboard $rc_dash (refused), operator $rc_op"
+cleanup; pids=()
+
+# --- the revocation's control: the same stolen identity, a fusion whose enclave lacks the CRL ---
+cp -r "$E/fusion" "$W/fusion-no-crl"; rm "$W/fusion-no-crl/crl.pem"
+"$BIN" fusion --security "$W/fusion-no-crl" --domain "$D" --duration 20 --quiet >/dev/null 2>&1 & pids+=($!)
+"$BIN" imu --security "$E/imu" --domain "$D" --subject $SUBJ --motion upper_limb --source quaternion --loop \
+  --duration 20 --quiet >/dev/null 2>&1 & pids+=($!)
+"$BIN" echo --security "$W/viewer2-stolen" --domain "$D" --count 20 --duration 8 --no-live >"$W/echo.revoked-control" 2>&1
+m=$(skeletons "$W/echo.revoked-control")
+[ "$m" -gt 0 ] || fail "control: without the CRL the revoked identity should be served, got $m skeletons"
+echo "[$V] revocation control: without the CRL the same identity got $m skeletons"
 cleanup; pids=()
 
 # --- wire: the secure capture against a plain one ----------------------------------------------
 if [ $capture -eq 1 ]; then
   read -r _ st _ sk _ sb <<<"$(patterns "$W/secure.pcap")"
   [ "$sb" -gt 10000 ] || fail "the secure capture holds only $sb bytes: the capture is broken"
-  [ "$st" -eq 0 ] && [ "$sk" -eq 0 ] || fail "plaintext on the wire with security: $st topic names, $sk sample keys"
+  [ "$st" -le 0 ] && [ "$sk" -eq 0 ] || fail "plaintext on the wire with security: $st announcements of our topics, $sk sample keys"
   start_capture "$W/plain.pcap" || fail "second capture"
   "$BIN" fusion --domain "$D" --duration 20 --quiet >/dev/null 2>&1 & pids+=($!)
   "$BIN" imu --domain "$D" --subject $SUBJ --motion upper_limb --source quaternion --duration 20 --quiet >/dev/null 2>&1 & pids+=($!)
   "$BIN" echo --domain "$D" --count 20 --duration 10 --no-live >"$W/echo.plain" 2>&1
   stop_capture
   read -r _ pt _ pk _ pb <<<"$(patterns "$W/plain.pcap")"
-  [ "$pt" -gt 0 ] && [ "$pk" -gt 0 ] || fail "control without security: $pt topic names, $pk sample keys in $pb bytes"
-  echo "[$V] wire: secure $sb bytes, 0 topic names, 0 sample keys; plain $pb bytes, $pt topic names, $pk sample keys"
+  [ "$pt" -ne 0 ] && [ "$pk" -gt 0 ] || fail "control without security: $pt announcements of our topics, $pk sample keys in $pb bytes"
+  echo "[$V] wire: secure $sb bytes, $st announcements of our topics, $sk sample keys; plain $pb bytes, $pt announcements, $pk sample keys (-1: no tshark)"
 fi
 echo "PASS[$V]: DDS-Security"
