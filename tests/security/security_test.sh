@@ -92,7 +92,7 @@ watch() {  # $1: name, $2: seconds, rest: echo options
 }
 # The capture holds only authorised participants (an unauthorised one announces its own
 # endpoints in plaintext: that is not ours to judge): the dashboard's echo, the operator's command.
-watch dashboard 12 --security "$E/dashboard"
+watch dashboard 9 --security "$E/dashboard"
 "$BIN" command status --domain "$D" --timeout 10 --security "$E/operator" >"$W/cmd.operator" 2>&1; rc_op=$?
 sleep 2
 [ $capture -eq 1 ] && stop_capture
@@ -100,9 +100,11 @@ watch none 6
 watch other 6 --security "$W/other/dashboard"
 watch revoked 6 --security "$W/viewer2-stolen"
 watch expired 6 --security "$E/old"
-"$BIN" command status --domain "$D" --timeout 4 >"$W/cmd.none" 2>&1; rc_none=$?
-"$BIN" command status --domain "$D" --timeout 4 --security "$W/other/operator" >"$W/cmd.other" 2>&1; rc_other=$?
+"$BIN" command status --domain "$D" --timeout 4 >"$W/cmd.none" 2>&1 & c_none=$!
+"$BIN" command status --domain "$D" --timeout 4 --security "$W/other/operator" >"$W/cmd.other" 2>&1 & c_other=$!
 "$BIN" command reset-calibration --domain "$D" --timeout 4 --security "$E/dashboard" >"$W/cmd.dashboard" 2>&1; rc_dash=$?
+wait $c_none; rc_none=$?
+wait $c_other; rc_other=$?
 expired_rc=0
 for i in "${!obs[@]}"; do wait "${obs[$i]}"; rc=$?; [ "$i" -eq 4 ] && expired_rc=$rc; done
 
