@@ -76,8 +76,10 @@ SampleVerdict SubjectFusion::add(const OrientationSample& r, std::int64_t now_ns
   // The calibrator takes every accepted sample at its own stamp, not the released frames: a
   // sample that arrives after its frame went out (an IMU host stalled, then caught up in a
   // burst) still counts for the still window — a subject holding the pose is calibrated.
+  // On the frames' clock: a sender whose clock offset is being corrected is mapped as in assembly.
   if (calibrator_) {
-    calibrator_->add(r.sensor, r.sensor_stamp_ns, r.earth_R_sensor);
+    const std::int64_t stamp = r.sensor_stamp_ns + assembler_.sensor_clock(r.sensor)->correction_ns;
+    calibrator_->add(r.sensor, stamp, r.earth_R_sensor);
     if (calibrator_->result()) finish_calibration();
   }
   return v;
