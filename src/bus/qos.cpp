@@ -24,10 +24,16 @@ QosSpec qos_spec(QosProfile profile) {
       break;
     case QosProfile::SkeletonWriter:
       // Reliable writer keeps 1 s so reliable readers (recorders) can repair; exclusive
-      // ownership lets a hot-standby fusion take over when the strong one leaves.
+      // ownership lets a hot-standby fusion take over when the strong one leaves. A killed
+      // writer leaves no goodbye: readers notice it only when its liveliness lease runs out
+      // (else the participant lease: 10–20 s), and only then pass ownership to the standby —
+      // so the lease bounds a failover (docs/failover.md: kill → first standby skeleton,
+      // measured per vendor pair, must stay ≤ 1 s). Automatic liveliness is asserted by the
+      // middleware (Fast DDS every lease/3, the backend sets it), not by writes.
       q.reliability = Reliability::Reliable;
       q.history_depth = 40;
       q.ownership = Ownership::Exclusive;
+      q.liveliness_lease = 300ms;
       break;
     case QosProfile::SkeletonBestEffort:
       q.reliability = Reliability::BestEffort;

@@ -36,6 +36,8 @@ struct FusionOptions {
   std::uint32_t source_id = 1;
   std::int32_t strength = 0;
   bool no_auto_calibrate = false;
+  bool no_follow_calibration = false;
+  std::string state_dir;
   double frame_rate_hz = 40.0, max_wait_ms = 20.0, stale_ms = 50.0, status_period_s = 0.5;
   std::vector<std::string> subjects;
   std::string partition;
@@ -91,6 +93,12 @@ int run_fusion(const FusionOptions& o) {
   p.status_period_s = o.status_period_s;
   p.subjects = parse_id_list(o.subjects);
   p.imu_partition = o.partition;
+  p.follow_peer_calibration = !o.no_follow_calibration;
+  p.state_dir = o.state_dir;
+  p.on_warning = [](const std::string& w) {
+    fmt::print(stderr, "twistmocap fusion: warning: {}\n", w);
+    std::fflush(stderr);
+  };
 
   std::optional<io::Ros2ImuMap> imu_map;
   if (o.ros2_imu) imu_map = ros2_imu_map(o.subject_model);
@@ -147,9 +155,10 @@ int run_fusion(const FusionOptions& o) {
     fmt::print("twistmocap fusion: {} samples received ({} ignored), {} subject(s)\n", c.samples_received,
                c.samples_ignored, c.subjects.size());
     for (const auto& [id, s] : c.subjects)
-      fmt::print("  subject {}: {} skeletons ({} incomplete), {} samples rejected, {}, state {}\n", id, s.frames,
-                 s.frames_incomplete, s.rejected, s.calibrated ? "calibrated" : "not calibrated",
-                 nodes::to_string(s.state));
+      fmt::print("  subject {}: {} skeletons ({} incomplete), {} samples rejected, {}, state {}; calibration of "
+                 "source {} at {} ns ({} adopted)\n",
+                 id, s.frames, s.frames_incomplete, s.rejected, s.calibrated ? "calibrated" : "not calibrated",
+                 nodes::to_string(s.state), s.calibration_source_id, s.calibration_stamp_ns, s.calibrations_adopted);
     if (bridge) {
       const auto& b = bridge->counters();
       fmt::print("  ros2: {} tf, {} tf_static, {} joint_states, {} robot_description written ({} failed); {} "
@@ -185,6 +194,13 @@ void register_fusion(CLI::App& app, int& exit_code) {
                   "strongest live one")
       ->capture_default_str();
   sub->add_flag("--no-auto-calibrate", o->no_auto_calibrate, "Calibrate only on a Command (T-/N-pose start)");
+  sub->add_option("--state-dir", o->state_dir,
+                  "Keep each subject's calibration in DIR/subject_<id>.calibration (rewritten atomically on every "
+                  "change) and restore it at start: a restarted fusion tracks without a new N-/T-pose. A peer's "
+                  "latched calibration competes with it: the newest wins (docs/failover.md)");
+  sub->add_flag("--no-follow-calibration", o->no_follow_calibration,
+                "Do not adopt the newer calibrations that peer fusions publish on twistmocap/calibration (by "
+                "default a standby and a restarted fusion use the same calibration as their peer)");
   sub->add_option("--frame-rate", o->frame_rate_hz, "Skeleton rate [Hz]")->check(CLI::Range(1.0, 1000.0))->capture_default_str();
   sub->add_option("--max-wait-ms", o->max_wait_ms, "Publish an incomplete frame this long after its time [ms]")
       ->check(CLI::Range(0.0, 1000.0))

@@ -9,6 +9,7 @@ target_sources(twistmocap_io PRIVATE bvh.cpp)
 target_sources(twistmocap_io PRIVATE urdf.cpp)
 target_sources(twistmocap_io PRIVATE opensim_coordinates.cpp opensim_mot.cpp opensense_sto.cpp bvh_writer.cpp range_of_motion_table.cpp)
 target_sources(twistmocap_io PRIVATE vendor_imu.cpp vendor_map_yaml.cpp)
+target_sources(twistmocap_io PRIVATE calibration_state.cpp)
 # MCAP recordings (`record`): chunks compressed with Debian's libzstd-dev / liblz4-dev. Linked
 # by name (system libraries): the installed package's static twistmocap::io then needs no
 # imported target of ours in its users' projects.

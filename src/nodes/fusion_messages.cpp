@@ -134,6 +134,68 @@ bus::Calibration calibration_message(const SubjectFusion& fusion, const MessageO
   return c;
 }
 
+bool should_adopt(const bus::Calibration& peer, std::optional<CalibrationOrigin> in_force) {
+  if (peer.pose == bus::CalibrationPose::None) return false;
+  if (!calibration_from_message(peer)) return false;
+  return !in_force || origin_of(peer) > *in_force;
+}
+
+std::optional<Calibration> calibration_from_message(const bus::Calibration& c) {
+  if (c.pose == bus::CalibrationPose::None) return std::nullopt;
+  Calibration out;
+  bool any = false;
+  for (std::size_t k = 0; k < kSegmentCount; ++k) {
+    const auto& seg = c.segments[k];
+    if (seg.status != bus::SegmentCalibrationStatus::Calibrated) continue;
+    out.segments[k] = SensorCalibration{seg.sensor_id, bus::to_eigen(seg.sensor_R_segment), bus::to_eigen(seg.world_R_earth)};
+    any = true;
+  }
+  if (!any) return std::nullopt;
+  return out;
+}
+
+std::optional<CalibrationStart> start_from_message(bus::CalibrationPose p) {
+  switch (p) {
+    case bus::CalibrationPose::AutoStill: return CalibrationStart::Auto;
+    case bus::CalibrationPose::TPose: return CalibrationStart::TPose;
+    case bus::CalibrationPose::NPose: return CalibrationStart::NPose;
+    default: return std::nullopt;
+  }
+}
+
+io::CalibrationState to_state(const bus::Calibration& c) {
+  io::CalibrationState s;
+  s.subject_id = c.subject_id;
+  s.source_id = c.source_id;
+  s.sequence_number = c.sequence_number;
+  s.stamp_ns = c.stamp_ns;
+  s.start = start_from_message(c.pose);
+  if (auto cal = calibration_from_message(c)) s.calibration = *cal;
+  return s;
+}
+
+bus::Calibration from_state(const io::CalibrationState& s, const SensorMap& map) {
+  bus::Calibration c;
+  c.subject_id = s.subject_id;
+  c.source_id = s.source_id;
+  c.sequence_number = s.sequence_number;
+  c.stamp_ns = s.stamp_ns;
+  c.pose = s.start ? to_message(s.start) : bus::CalibrationPose::AutoStill;  // a calibration, of unknown start
+  for (std::size_t k = 0; k < kSegmentCount; ++k) {
+    auto& out = c.segments[k];
+    const auto sensor = map.sensor_on(static_cast<SegmentId>(k));
+    out.sensor_id = sensor.value_or(0);
+    out.status = sensor ? bus::SegmentCalibrationStatus::Pending : bus::SegmentCalibrationStatus::NoSensor;
+    if (const auto& seg = s.calibration.segments[k]) {
+      out.sensor_id = seg->sensor;
+      out.sensor_R_segment = bus::to_wire(seg->sensor_R_segment);
+      out.world_R_earth = bus::to_wire(seg->world_R_earth);
+      out.status = bus::SegmentCalibrationStatus::Calibrated;
+    }
+  }
+  return c;
+}
+
 bus::Status status_message(const SubjectFusion& fusion, const MessageOrigin& origin, std::int64_t stamp_ns,
                            std::uint64_t frames_published) {
   bus::Status st;

@@ -2,7 +2,8 @@
 // thread) stamp the arrival and push into three queues under one mutex; spin_once() swaps them
 // out, converts, feeds the subjects, and writes what comes out — Skeleton per released frame
 // (right after the sample that completed it), Calibration whenever the calibration in force
-// changes, Status when due.
+// changes, Status when due. Calibration is also read (peers' latched ones, adopted when newer:
+// hot standby and restarts, docs/failover.md) and, with a state dir, kept on disk.
 
 #include "twistmocap/nodes/fusion_node.hpp"
 
@@ -11,6 +12,7 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "twistmocap/io/calibration_state.hpp"
 #include "twistmocap/nodes/fusion_messages.hpp"
 
 namespace twistmocap::nodes {
@@ -29,6 +31,7 @@ struct FusionNode::Impl {
   std::unique_ptr<bus::Reader<bus::ImuSample>> imu_reader;
   std::unique_ptr<bus::Reader<bus::ImuHubSample>> hub_reader;
   std::unique_ptr<bus::Reader<bus::Command>> command_reader;
+  std::unique_ptr<bus::Reader<bus::Calibration>> calibration_reader;
 
   // --- queues, filled on the middleware thread
   std::mutex queue_mutex;
@@ -40,6 +43,7 @@ struct FusionNode::Impl {
   };
   std::vector<Received> samples_in;
   std::vector<bus::Command> commands_in;
+  std::vector<bus::Calibration> calibrations_in;
   std::vector<bus::ReaderEvent> events_in;
   bool stop = false;
   /// Per hub instance (subject << 32 | hub): the sensors its last sample carried, for its
@@ -53,12 +57,22 @@ struct FusionNode::Impl {
     MessageOrigin origin;
     std::uint64_t frames_written = 0;
     std::uint64_t published_calibration_sequence = 0;  ///< = Calibration messages written
+    /// Origin of the calibration in force or of the last reset (should_adopt's `in_force`).
+    std::optional<CalibrationOrigin> in_force;
+    /// An adopted calibration, to be announced as it came (its origin unchanged: no ping-pong).
+    std::optional<bus::Calibration> adopted;
+    std::uint64_t adopted_count = 0;
   };
   std::map<std::uint32_t, Subject> subjects;
+  /// Newest calibration known (state file, peers) of subjects not fused yet: put in force when
+  /// the subject's first sample creates it.
+  std::map<std::uint32_t, bus::Calibration> pending_calibrations;
+  std::uint64_t peer_calibrations_received = 0, peer_calibrations_refused = 0;
 
   // --- scratch, reused per frame
   std::vector<Received> samples;
   std::vector<bus::Command> commands;
+  std::vector<bus::Calibration> calibrations;
   std::vector<bus::ReaderEvent> events;
   FusedFrame frame;
   bus::Skeleton skeleton;
@@ -84,16 +98,79 @@ struct FusionNode::Impl {
 
   Subject& subject(std::uint32_t id) {
     auto it = subjects.find(id);
-    if (it == subjects.end()) it = subjects.try_emplace(id, Subject{*fresh_subject, {id, params.source_id}}).first;
+    if (it == subjects.end()) {
+      it = subjects.try_emplace(id, Subject{*fresh_subject, {id, params.source_id}}).first;
+      if (auto p = pending_calibrations.find(id); p != pending_calibrations.end()) {
+        adopt(it->second, p->second);
+        pending_calibrations.erase(p);
+      }
+    }
     return it->second;
   }
 
-  /// Publishes the calibration in force when it changed since the last Calibration written.
+  void warn(const std::string& what) const {
+    if (params.on_warning) params.on_warning(what);
+  }
+
+  /// Puts a newer calibration (should_adopt said so) in force and announces it.
+  void adopt(Subject& s, const bus::Calibration& c) {
+    const auto cal = calibration_from_message(c);
+    if (!cal || !s.fusion.restore_calibration(*cal, start_from_message(c.pose))) {
+      ++peer_calibrations_refused;
+      return;
+    }
+    s.adopted = c;
+    ++s.adopted_count;
+    publish_calibration_if_changed(s);
+  }
+
+  /// A Calibration read from the topic (peers', and our own echoed back).
+  void handle_calibration(const bus::Calibration& c) {
+    ++peer_calibrations_received;
+    if (!params.follow_peer_calibration || !serves(c.subject_id)) return;
+    if (auto it = subjects.find(c.subject_id); it != subjects.end()) {
+      if (should_adopt(c, it->second.in_force)) adopt(it->second, c);
+      touched(it->second, clock());
+      return;
+    }
+    const auto p = pending_calibrations.find(c.subject_id);
+    if (should_adopt(c, p == pending_calibrations.end() ? std::nullopt : std::optional(origin_of(p->second))))
+      pending_calibrations[c.subject_id] = c;
+  }
+
+  /// The state dir's calibrations, as if they had come from a peer (the newest wins).
+  void load_state() {
+    auto loaded = io::read_calibration_states(params.state_dir);
+    for (const auto& w : loaded.warnings) warn("calibration state: " + w);
+    for (const auto& st : loaded.states) {
+      const bus::Calibration c = from_state(st, fresh_subject->map());
+      const auto p = pending_calibrations.find(c.subject_id);
+      if (serves(c.subject_id) &&
+          should_adopt(c, p == pending_calibrations.end() ? std::nullopt : std::optional(origin_of(p->second))))
+        pending_calibrations[c.subject_id] = c;
+    }
+  }
+
+  void save_state(const bus::Calibration& c) {
+    if (params.state_dir.empty()) return;
+    try {
+      if (calibration_from_message(c)) io::write_calibration_state(params.state_dir, to_state(c));
+      else io::remove_calibration_state(params.state_dir, c.subject_id);  // a reset
+    } catch (const std::exception& e) {
+      warn(std::string("calibration state not saved: ") + e.what());
+    }
+  }
+
+  /// Publishes the calibration in force when it changed since the last Calibration written:
+  /// our own with this fusion's origin, an adopted one as it came.
   void publish_calibration_if_changed(Subject& s) {
     if (s.fusion.calibration_sequence() == s.published_calibration_sequence) return;
     s.published_calibration_sequence = s.fusion.calibration_sequence();
-    const bus::Calibration c = calibration_message(s.fusion, s.origin, clock());
+    const bus::Calibration c = s.adopted ? *s.adopted : calibration_message(s.fusion, s.origin, clock());
+    s.adopted.reset();
+    s.in_force = origin_of(c);
     calibration_writer->write(c);
+    save_state(c);
     if (params.on_calibration) params.on_calibration(c);
   }
 
@@ -190,6 +267,8 @@ struct FusionNode::Impl {
     std::lock_guard lock(counters_mutex);
     counters.samples_received = samples_received;
     counters.samples_ignored = samples_ignored;
+    counters.peer_calibrations_received = peer_calibrations_received;
+    counters.peer_calibrations_refused = peer_calibrations_refused;
     counters.skeleton_write_failures = write_failures;
     counters.queue_high_water = high_water;
     counters.hub_samples_received = hub_received.load(std::memory_order_relaxed);
@@ -201,6 +280,9 @@ struct FusionNode::Impl {
       c.frames = s.frames_written;
       c.frames_incomplete = s.fusion.frames_incomplete();
       c.calibrations = s.published_calibration_sequence;
+      c.calibrations_adopted = s.adopted_count;
+      c.calibration_source_id = s.in_force ? s.in_force->source_id : 0;
+      c.calibration_stamp_ns = s.in_force ? s.in_force->stamp_ns : 0;
       c.calibrated = s.fusion.calibration().has_value();
       c.state = to_message(s.fusion.state());
     }
@@ -251,7 +333,9 @@ struct FusionNode::Impl {
     return (static_cast<std::uint64_t>(subject) << 32) | hub;
   }
 
-  bool queues_empty() const { return samples_in.empty() && commands_in.empty() && events_in.empty(); }
+  bool queues_empty() const {
+    return samples_in.empty() && commands_in.empty() && events_in.empty() && calibrations_in.empty();
+  }
 
   /// Runs `push` under the queue lock, then wakes the loop only when the queues were empty:
   /// otherwise it has not gone to sleep yet (it checks them under the lock before waiting) and
@@ -276,11 +360,12 @@ struct FusionNode::Impl {
     std::unique_lock lock(queue_mutex);
     if (wait)
       queue_cv.wait_for(lock, std::chrono::nanoseconds(wait_ns(clock())), [&] {
-        return stop || !samples_in.empty() || !commands_in.empty() || !events_in.empty();
+        return stop || !queues_empty();
       });
     if (stop) return false;
     samples.swap(samples_in);
     commands.swap(commands_in);
+    calibrations.swap(calibrations_in);
     events.swap(events_in);
     return true;
   }
@@ -291,10 +376,12 @@ struct FusionNode::Impl {
     high_water = std::max<std::uint64_t>(high_water, samples.size());
     const std::int64_t now = clock();
     for (const auto& c : commands) handle_command(c);
+    for (const auto& c : calibrations) handle_calibration(c);  // before samples: a restart's first frame is calibrated
     for (const auto& r : samples) handle_sample(r, now);
     for (const auto& e : events) handle_event(e);
     samples.clear();
     commands.clear();
+    calibrations.clear();
     events.clear();
     const std::int64_t t = clock();
     sweep(t);
@@ -321,6 +408,7 @@ FusionNode::FusionNode(bus::Participant& participant, BodyModel model, SensorMap
   sp.auto_calibrate = params_.auto_calibrate;
   sp.status_period_ns = static_cast<std::int64_t>(params_.status_period_s * 1e9);
   I.fresh_subject.emplace(model, sensors, sp);
+  if (!params_.state_dir.empty()) I.load_state();
 
   bus::WriterOptions sk;
   sk.ownership_strength = params_.ownership_strength;
@@ -349,12 +437,19 @@ FusionNode::FusionNode(bus::Participant& participant, BodyModel model, SensorMap
   cmd.topic_name = params_.command_topic;
   cmd.on_sample = [&I](const bus::Command& c) { I.enqueue(I.commands_in, c); };
   I.command_reader = participant.make_reader<bus::Command>(cmd);
+  if (params_.follow_peer_calibration) {
+    bus::ReaderOptions<bus::Calibration> cr;
+    cr.topic_name = params_.calibration_topic;
+    cr.on_sample = [&I](const bus::Calibration& c) { I.enqueue(I.calibrations_in, c); };
+    I.calibration_reader = participant.make_reader<bus::Calibration>(cr);
+  }
 }
 
 FusionNode::~FusionNode() {
   stop();
   join();
   // Readers first: no callback may run into a node being destroyed.
+  impl_->calibration_reader.reset();
   impl_->command_reader.reset();
   impl_->hub_reader.reset();
   impl_->imu_reader.reset();

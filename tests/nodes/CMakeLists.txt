@@ -44,6 +44,8 @@ set_tests_properties(nodes_command_cli_test PROPERTIES LABELS dds TIMEOUT 120
 
 # The fusion node's logic on a fake participant (tests/support/fake_participant.hpp): no DDS.
 twistmocap_unit_test(nodes_fusion_node_test SOURCES fusion_node_test.cpp LIBS twistmocap_nodes)
+# Two fusion nodes sharing a calibration (should_adopt), the state dir, on one fake bus: no DDS.
+twistmocap_unit_test(nodes_failover_node_test SOURCES failover_node_test.cpp LIBS twistmocap_nodes)
 # ROS 2 Imu input (conversion, routing, rejections) into the fusion node on a fake participant: no DDS.
 twistmocap_unit_test(nodes_ros2_imu_input_test SOURCES ros2_imu_input_test.cpp LIBS twistmocap_nodes)
 # ROS 2 Imu from real writers of each vendor into Ros2ImuInput of each vendor (domain 165).
@@ -84,3 +86,12 @@ twistmocap_unit_test(nodes_fusion_hub_test SOURCES fusion_hub_test.cpp LIBS twis
 twistmocap_nodes_test(nodes_hub_cli_test DOMAIN 161 LABELS "dds;cross_vendor" SOURCES hub_cli_test.cpp
   DEFINITIONS "TWISTMOCAP_CLI=\"$<TARGET_FILE:twistmocap>\"")
 add_dependencies(nodes_hub_cli_test twistmocap)
+# Hot standby and restarts with real processes (issue 13; docs/failover.md): SIGKILL of the
+# primary fusion → the standby's skeletons within 1 s, same calibration, every vendor pair
+# (domain 40); a restarted fusion restores its calibration from --state-dir (domain 41).
+twistmocap_nodes_test(nodes_failover_process_test DOMAIN 40 LABELS "dds;cross_vendor" SOURCES failover_process_test.cpp
+  DEFINITIONS "TWISTMOCAP_CLI=\"$<TARGET_FILE:twistmocap>\"")
+add_dependencies(nodes_failover_process_test twistmocap)
+twistmocap_nodes_test(nodes_fusion_restart_process_test DOMAIN 41 LABELS "dds;cross_vendor" SOURCES fusion_restart_process_test.cpp
+  DEFINITIONS "TWISTMOCAP_CLI=\"$<TARGET_FILE:twistmocap>\"")
+add_dependencies(nodes_fusion_restart_process_test twistmocap)

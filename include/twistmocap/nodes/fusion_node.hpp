@@ -62,6 +62,17 @@ struct FusionNodeParams {
   /// fusion sees every Command) — only its first sample does, or being listed in `subjects`;
   /// otherwise each fusion would answer a command for a subject with Status/Calibration.
   std::string imu_partition;
+  /// Follow the latched Calibration topic of peer fusions (hot standby, restart; docs/failover.md):
+  /// a peer's calibration of a subject is adopted when it is newer than the one in force here
+  /// (should_adopt in fusion_messages.hpp), and re-announced with its origin unchanged.
+  bool follow_peer_calibration = true;
+  /// Non-empty: keep each subject's calibration in force in DIR/subject_<id>.calibration
+  /// (io/calibration_state.hpp; rewritten atomically on every change, removed on a reset) and
+  /// restore it at start. A state file and a peer's latched calibration compete by the same
+  /// rule: the newest (stamp) wins. Malformed files are ignored with a warning.
+  std::string state_dir;
+  /// Warnings (a state file ignored or not written); called on the constructing or loop thread.
+  std::function<void(const std::string&)> on_warning;
   /// Topic names (empty: the standard ones; tests use unique names).
   std::string imu_topic, skeleton_topic, calibration_topic, command_topic, status_topic;
   std::string imu_hub_topic;  ///< empty: twistmocap/imu_hub
@@ -78,6 +89,10 @@ struct FusionSubjectCounters {
   std::uint64_t frames = 0;             ///< skeletons published
   std::uint64_t frames_incomplete = 0;
   std::uint64_t calibrations = 0;       ///< Calibration messages published
+  std::uint64_t calibrations_adopted = 0;  ///< of peers' (topic) or the state file's, put in force
+  /// Origin of the calibration in force (or of the last reset): who computed it, when.
+  std::uint32_t calibration_source_id = 0;
+  std::int64_t calibration_stamp_ns = 0;
   bool calibrated = false;
   bus::FusionState state = bus::FusionState::WaitingForSensors;
 };
@@ -89,6 +104,8 @@ struct FusionCounters {
   /// another subject than the hub's (none of their elements reaches the subjects)
   std::uint64_t hub_samples_rejected = 0;
   std::uint64_t samples_ignored = 0;    ///< subject not fused, or an unknown sensor of a not-yet-seen subject
+  std::uint64_t peer_calibrations_received = 0;  ///< Calibration messages read (ours echoed included)
+  std::uint64_t peer_calibrations_refused = 0;   ///< newer, but not fitting the sensor map (restore_calibration)
   std::uint64_t skeleton_write_failures = 0;
   std::uint64_t queue_high_water = 0;   ///< most samples waiting at once
   std::map<std::uint32_t, FusionSubjectCounters> subjects;

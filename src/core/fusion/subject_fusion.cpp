@@ -1,6 +1,7 @@
 #include "twistmocap/core/fusion/subject_fusion.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <stdexcept>
 
 #include "twistmocap/core/kinematics/anthropometry.hpp"
@@ -145,6 +146,27 @@ void SubjectFusion::finish_calibration() {
   } else if (params_.auto_calibrate || start == CalibrationStart::Auto) {
     begin_calibration(start, 0.0);  // try again with the next still poses
   }
+}
+
+bool SubjectFusion::restore_calibration(const Calibration& c, std::optional<CalibrationStart> start) {
+  // The wire rounds nothing (doubles), so a peer's unit quaternions stay unit to ~1e-15.
+  constexpr double kUnitTolerance = 1e-6;
+  auto unit = [](const Eigen::Quaterniond& q) {
+    return std::isfinite(q.coeffs().sum()) && std::abs(q.norm() - 1.0) <= kUnitTolerance;
+  };
+  bool any = false;
+  for (std::size_t s = 0; s < kSegmentCount; ++s) {
+    const auto& seg = c.segments[s];
+    if (!seg) continue;
+    if (map_.sensor_on(static_cast<SegmentId>(s)) != seg->sensor || !unit(seg->sensor_R_segment) || !unit(seg->world_R_earth))
+      return false;
+    any = true;
+  }
+  if (!any) return false;
+  calibrator_.reset();
+  calibrating_.reset();
+  set_calibration(c, start, std::nullopt);
+  return true;
 }
 
 void SubjectFusion::reset_calibration() {

@@ -29,3 +29,4 @@ twistmocap_unit_test(test_range_of_motion_table SOURCES test_range_of_motion_tab
 twistmocap_unit_test(test_vendor_imu SOURCES test_vendor_imu.cpp LIBS twistmocap_io)
 twistmocap_unit_test(test_vendor_map_yaml SOURCES test_vendor_map_yaml.cpp LIBS twistmocap_io)
 twistmocap_unit_test(test_mcap SOURCES test_mcap.cpp LIBS twistmocap_io)
+twistmocap_unit_test(test_calibration_state SOURCES test_calibration_state.cpp LIBS twistmocap_io)

@@ -150,6 +150,14 @@ class SubjectFusion {
   std::uint64_t calibration_sequence() const { return calibration_sequence_; }
   /// The procedure running now, if any.
   std::optional<CalibrationStart> calibrating() const { return calibrating_; }
+  /// Puts a calibration computed elsewhere in force — a peer fusion's (the latched Calibration
+  /// topic: hot standby, restart) or a state file's — exactly as if it had been completed here:
+  /// the same mount rotations and heading offsets give the same solved frames. Ends a running
+  /// procedure (automatic or commanded: the subject need not hold a pose again); keeps no
+  /// report; calibration_sequence() +1. false, and nothing changes, when no segment is
+  /// calibrated, a calibrated segment names another sensor than this map's on it, or a rotation is not a finite
+  /// unit quaternion (|‖q‖ − 1| > 1e-6).
+  bool restore_calibration(const Calibration& c, std::optional<CalibrationStart> start);
 
   // --- health and status --------------------------------------------------------------------
   FusionState state() const { return state_; }
