@@ -4,6 +4,8 @@
 #include <chrono>
 #include <condition_variable>
 #include <cstdio>
+#include <cstdlib>
+#include <filesystem>
 #include <memory>
 #include <mutex>
 #include <optional>
@@ -11,6 +13,8 @@
 #include <string>
 #include <thread>
 #include <vector>
+
+#include <unistd.h>
 
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
@@ -38,6 +42,7 @@ struct FusionOptions {
   bool no_auto_calibrate = false;
   bool no_follow_calibration = false;
   std::string state_dir;
+  double participant_lease_ms = 500.0;
   double frame_rate_hz = 40.0, max_wait_ms = 20.0, stale_ms = 50.0, status_period_s = 0.5;
   std::vector<std::string> subjects;
   std::string partition;
@@ -80,6 +85,50 @@ std::string stage_stats_json(const nodes::FusionStageStats& st) {
   return j.dump(2) + "\n";
 }
 
+/// A short participant lease for this process, through the vendors' own configuration (the
+/// way a user tunes them), before the participant exists. Why: a Fast DDS 2.9 reader hands a
+/// Skeleton instance to the standby only when the killed owner's *participant* is dropped —
+/// not when its writer's liveliness lease ends, as Cyclone readers do (measured:
+/// failover_process_test, 10 s / 20 s = the vendors' default participant leases). Announced
+/// 3–4 times per lease so one late announcement on a loaded host does not drop a live fusion.
+/// `warning`: the user's Fast DDS profile file is left as it is; `profile`: ours, to remove once
+/// the participant exists (Fast DDS reads it then).
+struct LeaseConfig {
+  std::optional<std::string> warning;
+  std::filesystem::path profile;
+};
+LeaseConfig apply_participant_lease(double lease_ms) {
+  if (lease_ms <= 0.0) return {};
+  const double announce_ms = std::max(20.0, lease_ms / 3.5);
+  const std::string cyclone = fmt::format(
+      "<CycloneDDS><Domain><Discovery><LeaseDuration>{:.0f} ms</LeaseDuration><SPDPInterval>{:.0f} ms"
+      "</SPDPInterval></Discovery></Domain></CycloneDDS>",
+      lease_ms, announce_ms);
+  const char* user = std::getenv("CYCLONEDDS_URI");
+  // Ours first: a lease the user's own configuration sets wins.
+  const std::string uri = user && *user ? cyclone + "," + user : cyclone;
+  ::setenv("CYCLONEDDS_URI", uri.c_str(), 1);
+  if (const char* f = std::getenv("FASTRTPS_DEFAULT_PROFILES_FILE"); f && *f)
+    return {fmt::format("FASTRTPS_DEFAULT_PROFILES_FILE is set: with Fast DDS the participant lease is that "
+                       "profile's (set leaseDuration ≤ {:.0f} ms there for a failover within 1 s)",
+                       lease_ms), {}};
+  auto duration = [](double ms) {
+    const auto ns = static_cast<std::int64_t>(ms * 1e6);
+    return fmt::format("<sec>{}</sec><nanosec>{}</nanosec>", ns / 1'000'000'000, ns % 1'000'000'000);
+  };
+  const auto path = std::filesystem::temp_directory_path() /
+                    fmt::format("twistmocap_fusion_lease_{}.xml", static_cast<long>(::getpid()));
+  io::write_text_file(path.string(),
+                      fmt::format("<?xml version=\"1.0\" encoding=\"UTF-8\" ?>\n<profiles xmlns=\"http://www.eprosima."
+                                  "com/XMLSchemas/fastRTPS_Profiles\">\n  <participant profile_name=\"twistmocap_"
+                                  "fusion\" is_default_profile=\"true\"><rtps><builtin><discovery_config>\n"
+                                  "    <leaseDuration>{}</leaseDuration>\n    <leaseAnnouncement>{}</leaseAnnouncement>\n"
+                                  "  </discovery_config></builtin></rtps></participant>\n</profiles>\n",
+                                  duration(lease_ms), duration(announce_ms)));
+  ::setenv("FASTRTPS_DEFAULT_PROFILES_FILE", path.c_str(), 1);
+  return {std::nullopt, path};
+}
+
 int run_fusion(const FusionOptions& o) {
   StopOnSignal signals(nullptr);
   auto [model, map] = load_subject(o.subject_model);
@@ -104,7 +153,13 @@ int run_fusion(const FusionOptions& o) {
   if (o.ros2_imu) imu_map = ros2_imu_map(o.subject_model);
 
   const bus::BusOptions bo = to_bus_options(o.bus, "twistmocap_fusion_" + std::to_string(o.source_id));
+  const LeaseConfig lease = apply_participant_lease(o.participant_lease_ms);
+  if (lease.warning) p.on_warning(*lease.warning);
   auto participant = bus::make_participant(bo);
+  if (!lease.profile.empty()) {
+    std::error_code ignored;
+    std::filesystem::remove(lease.profile, ignored);
+  }
   // --ros2: the bridge writes on the fusion's own participant, called on the fusion's loop right
   // after each Skeleton / Calibration is written — the ROS topics cost no extra DDS hop.
   std::unique_ptr<nodes::Ros2Bridge> bridge;
@@ -198,6 +253,13 @@ void register_fusion(CLI::App& app, int& exit_code) {
                   "Keep each subject's calibration in DIR/subject_<id>.calibration (rewritten atomically on every "
                   "change) and restore it at start: a restarted fusion tracks without a new N-/T-pose. A peer's "
                   "latched calibration competes with it: the newest wins (docs/failover.md)");
+  sub->add_option("--participant-lease-ms", o->participant_lease_ms,
+                  "This participant's discovery lease [ms] (announced every lease/3.5): a killed fusion is dropped "
+                  "by Fast DDS readers after it, and only then do they take the standby's skeletons (Cyclone "
+                  "readers switch after the Skeleton writer's 300 ms liveliness lease). 0 = the vendor's default "
+                  "(10 s Cyclone, 20 s Fast DDS; docs/failover.md)")
+      ->check(CLI::Range(0.0, 600000.0))
+      ->capture_default_str();
   sub->add_flag("--no-follow-calibration", o->no_follow_calibration,
                 "Do not adopt the newer calibrations that peer fusions publish on twistmocap/calibration (by "
                 "default a standby and a restarted fusion use the same calibration as their peer)");

@@ -59,7 +59,11 @@ TEST_P(Failover, KilledPrimaryGivesWayToTheStandbyWithinOneSecondWithTheSameCali
   const std::int64_t epoch = realtime_ns();
   const double run_s = 30.0 + 8.0 * kills * 2;
 
-  Watcher watcher(other);  // the reader: the other vendor than the standby
+  // The reader: the other vendor than the standby (TWISTMOCAP_FAILOVER_READER=fastdds|cyclone
+  // picks one for the bench).
+  const char* reader_env = std::getenv("TWISTMOCAP_FAILOVER_READER");
+  const bus::Vendor reader = reader_env ? bus::parse_vendor(reader_env) : other;
+  Watcher watcher(reader);
   Process imu(imu_args(other, epoch, run_s), dir_ / "imu.log");
   int generation = 0;
   auto start_primary = [&](bus::Vendor v) {
@@ -118,7 +122,7 @@ TEST_P(Failover, KilledPrimaryGivesWayToTheStandbyWithinOneSecondWithTheSameCali
             if (sk[i].skeleton.source_id == 2) return true;
           return false;
         },
-        5s))
+        std::chrono::milliseconds(std::getenv("FAILOVER_DEBUG_WAIT") ? 30000 : 5000)))
         << "no standby skeleton after the kill\n"
         << standby.output();
     const auto sk = watcher.skeletons();
