@@ -1,8 +1,9 @@
 // Hot standby with real processes (issue 13, item 2): `twistmocap imu`, a primary `twistmocap
 // fusion --strength 10` and a standby `--strength 1` of another (or the same) vendor, and an
 // in-process reader of the other vendor. The primary is killed with SIGKILL: the standby's
-// skeletons must reach the reader within 1 s (the Skeleton writer's 300 ms liveliness lease
-// bounds it: docs/failover.md), calibrated, with the primary's angles (it follows the latched
+// skeletons must reach the reader within 1 s (bounded by the Skeleton writer's 300 ms liveliness
+// lease for Cyclone readers, the fusion's 500 ms participant lease for Fast DDS readers:
+// docs/failover.md), calibrated, with the primary's angles (it follows the latched
 // Calibration topic — it was started after the calibration poses, so it cannot have calibrated
 // itself), and no reconfiguration. Then the primary is restarted (the other vendor, alternately)
 // and takes over again, calibrated from the standby's latched calibration; and killed again.
@@ -97,6 +98,10 @@ TEST_P(Failover, KilledPrimaryGivesWayToTheStandbyWithinOneSecondWithTheSameCali
       << standby.output();
 
   std::map<std::string, std::vector<double>> latencies_ms;
+  int restarts = 0, uncalibrated_after_restart = 0;
+  const auto since_index = [](const std::vector<Arrival>& all, std::size_t from) {
+    return std::vector<Arrival>(all.begin() + static_cast<std::ptrdiff_t>(from), all.end());
+  };
   std::vector<bus::Vendor> primaries;
   for (int k = 0; k < kills; ++k) {
     primaries.push_back(other);
@@ -122,7 +127,7 @@ TEST_P(Failover, KilledPrimaryGivesWayToTheStandbyWithinOneSecondWithTheSameCali
             if (sk[i].skeleton.source_id == 2) return true;
           return false;
         },
-        std::chrono::milliseconds(std::getenv("FAILOVER_DEBUG_WAIT") ? 30000 : 5000)))
+        5s))
         << "no standby skeleton after the kill\n"
         << standby.output();
     const auto sk = watcher.skeletons();
@@ -162,7 +167,14 @@ TEST_P(Failover, KilledPrimaryGivesWayToTheStandbyWithinOneSecondWithTheSameCali
         },
         10s))
         << primary->output();
+    // Reported, not asserted: skeletons of the restarted primary that reached the reader before
+    // the standby's latched calibration had reached the primary (it owns them at once).
+    for (const auto& a : since_index(watcher.skeletons(), restart_from))
+      if (a.skeleton.source_id == 1 && !a.skeleton.calibrated) ++uncalibrated_after_restart;
+    ++restarts;
   }
+  std::printf("restarted primaries: %d, their uncalibrated skeletons before the first calibrated one: %d\n", restarts,
+              uncalibrated_after_restart);
   const std::string summary = standby.stop();
   EXPECT_NE(summary.find("calibration of source 1 at " + std::to_string(first_calibration->stamp_ns)),
             std::string::npos)

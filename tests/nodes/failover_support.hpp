@@ -185,9 +185,11 @@ inline constexpr double kLoopS = 13.4;
 inline double motion_time_s(std::int64_t stamp_ns, std::int64_t epoch_ns) {
   return std::fmod(static_cast<double>(stamp_ns - epoch_ns) * 1e-9, kLoopS);
 }
-/// In the still N-pose with at least 1.8 s of it left (a failover fits in, with margin).
-inline bool kill_window(double t) { return t > 7.5 || t < 1.7; }
-inline bool in_still_n_pose(double t) { return t > 7.45 || t < 3.45; }
+/// In the still N-pose with at least 1.8 s of it left (a failover fits in, with margin). The
+/// start keeps 0.8 s from the transition's end at 7.4 s: the IMU's loop restarts on its tick,
+/// so over the bench's ~12 loops this computed motion time drifts by up to a few ticks a loop.
+inline bool kill_window(double t) { return t > 8.2 || t < 1.7; }
+inline bool in_still_n_pose(double t) { return t > 8.15 || t < 3.45; }
 
 inline std::int64_t realtime_ns() {
   return std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::system_clock::now().time_since_epoch())

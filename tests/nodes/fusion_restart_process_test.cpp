@@ -85,7 +85,9 @@ TEST_P(FusionRestart, RestartedWithItsStateDirIsCalibratedFromTheFirstSkeleton) 
   EXPECT_NE(out.find("(1 adopted)"), std::string::npos) << out;
 }
 
-INSTANTIATE_TEST_SUITE_P(Vendors, FusionRestart, ::testing::Values(bus::Vendor::FastDds, bus::Vendor::Cyclone),
+// One vendor in CI (the CI budget): the state file is the node's, not the vendor's; restarts
+// from a live peer run with both vendors in failover_process_test.
+INSTANTIATE_TEST_SUITE_P(Vendors, FusionRestart, ::testing::Values(bus::Vendor::Cyclone),
                          [](const auto& info) { return vendor_name(info.param); });
 
 }  // namespace
