@@ -58,9 +58,9 @@ struct FusionNode::Impl {
     std::uint64_t frames_written = 0;
     std::uint64_t published_calibration_sequence = 0;  ///< = Calibration messages written
     /// Origin of the calibration in force or of the last reset (should_adopt's `in_force`).
-    std::optional<CalibrationOrigin> in_force;
+    std::optional<CalibrationOrigin> in_force{};
     /// An adopted calibration, to be announced as it came (its origin unchanged: no ping-pong).
-    std::optional<bus::Calibration> adopted;
+    std::optional<bus::Calibration> adopted{};
     std::uint64_t adopted_count = 0;
   };
   std::map<std::uint32_t, Subject> subjects;

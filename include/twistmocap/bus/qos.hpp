@@ -16,7 +16,9 @@ enum class QosProfile : std::uint8_t {
   /// 100 subjects × 15 sensors); the fusion counts missed deadlines itself (SubjectFusion).
   /// Compatible with the writers' offered 50 ms (offered ≤ requested).
   ImuStreamReader,
-  SkeletonWriter,      ///< reliable, keep last 40 (1 s at 40 Hz), exclusive ownership
+  /// reliable, keep last 40 (1 s at 40 Hz), exclusive ownership, liveliness automatic 300 ms
+  /// (bounds a hot-standby failover after a SIGKILL at Cyclone readers: docs/failover.md)
+  SkeletonWriter,
   SkeletonBestEffort,  ///< reader: best effort, keep last 1, exclusive ownership (dashboards)
   SkeletonReliable,    ///< reader: reliable, keep last 40, exclusive ownership (recorders)
   CalibrationLatched,  ///< reliable, keep last 1, transient local (late joiners get it)
