@@ -43,6 +43,7 @@ struct FusionOptions {
   bool no_follow_calibration = false;
   std::string state_dir;
   double participant_lease_ms = 500.0;
+  double hold_uncalibrated_ms = 1000.0;
   double frame_rate_hz = 40.0, max_wait_ms = 20.0, stale_ms = 50.0, status_period_s = 0.5;
   std::vector<std::string> subjects;
   std::string partition;
@@ -144,6 +145,7 @@ int run_fusion(const FusionOptions& o) {
   p.imu_partition = o.partition;
   p.follow_peer_calibration = !o.no_follow_calibration;
   p.state_dir = o.state_dir;
+  p.hold_uncalibrated_s = o.hold_uncalibrated_ms * 1e-3;
   p.on_warning = [](const std::string& w) {
     fmt::print(stderr, "twistmocap fusion: warning: {}\n", w);
     std::fflush(stderr);
@@ -259,6 +261,12 @@ void register_fusion(CLI::App& app, int& exit_code) {
                   "readers switch after the Skeleton writer's 300 ms liveliness lease). 0 = the vendor's default "
                   "(10 s Cyclone, 20 s Fast DDS; docs/failover.md)")
       ->check(CLI::Range(0.0, 600000.0))
+      ->capture_default_str();
+  sub->add_option("--hold-uncalibrated-ms", o->hold_uncalibrated_ms,
+                  "For this long after start, write no uncalibrated skeleton (Status still goes out): a restarted "
+                  "primary then takes the skeletons back from its standby only once the standby's calibration has "
+                  "reached it. 0 = at once")
+      ->check(CLI::Range(0.0, 60000.0))
       ->capture_default_str();
   sub->add_flag("--no-follow-calibration", o->no_follow_calibration,
                 "Do not adopt the newer calibrations that peer fusions publish on twistmocap/calibration (by "

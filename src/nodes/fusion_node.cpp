@@ -80,6 +80,7 @@ struct FusionNode::Impl {
   /// Earliest time at which some subject has a frame (bounded wait) or a Status due without
   /// new input: lowered per touched subject, recomputed over all subjects when reached.
   std::int64_t next_sweep_ns = 0;
+  std::int64_t hold_uncalibrated_until_ns = 0;
   std::int64_t counters_published_ns = 0;
 
   // --- stage timings (read by stage_stats() from other threads)
@@ -227,6 +228,7 @@ struct FusionNode::Impl {
       const bool timed = completing != nullptr && frame.completing_sample_publish_ns == completing->sample.publish_stamp_ns;
       const std::int64_t solved = timed ? clock() : 0;
       publish_calibration_if_changed(s);  // a calibration completed with this frame
+      if (!frame.calibrated && now < hold_uncalibrated_until_ns) continue;  // FusionNodeParams::hold_uncalibrated_s
       to_message(frame, s.origin, skeleton);
       skeleton.fusion_publish_stamp_ns = clock();
       if (skeleton_writer->write(skeleton)) ++s.frames_written;
@@ -409,6 +411,9 @@ FusionNode::FusionNode(bus::Participant& participant, BodyModel model, SensorMap
   sp.status_period_ns = static_cast<std::int64_t>(params_.status_period_s * 1e9);
   I.fresh_subject.emplace(model, sensors, sp);
   if (!params_.state_dir.empty()) I.load_state();
+  if (!(params_.hold_uncalibrated_s >= 0.0) || !std::isfinite(params_.hold_uncalibrated_s))
+    throw std::invalid_argument("fusion node: hold_uncalibrated_s must be ≥ 0 s");
+  I.hold_uncalibrated_until_ns = I.clock() + static_cast<std::int64_t>(params_.hold_uncalibrated_s * 1e9);
 
   bus::WriterOptions sk;
   sk.ownership_strength = params_.ownership_strength;

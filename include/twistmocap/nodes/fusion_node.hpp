@@ -71,6 +71,10 @@ struct FusionNodeParams {
   /// restore it at start. A state file and a peer's latched calibration compete by the same
   /// rule: the newest (stamp) wins. Malformed files are ignored with a warning.
   std::string state_dir;
+  /// For this long after start [s], a subject's uncalibrated skeletons are not written (Status
+  /// is): a restarted fusion would otherwise take the skeletons over from its calibrated standby
+  /// (higher strength) before the standby's latched calibration reached it. 0 = write at once.
+  double hold_uncalibrated_s = 0.0;
   /// Warnings (a state file ignored or not written); called on the constructing or loop thread.
   std::function<void(const std::string&)> on_warning;
   /// Topic names (empty: the standard ones; tests use unique names).
