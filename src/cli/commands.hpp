@@ -26,5 +26,6 @@ void register_replay(CLI::App& app, int& exit_code);
 void register_recover(CLI::App& app, int& exit_code);
 void register_dashboard(CLI::App& app, int& exit_code);
 void register_discovery_server(CLI::App& app, int& exit_code);
+void register_soak(CLI::App& app, int& exit_code);
 
 }  // namespace twistmocap::cli

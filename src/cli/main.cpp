@@ -31,6 +31,7 @@ int main(int argc, char** argv) {
   twistmocap::cli::register_recover(app, exit_code);
   twistmocap::cli::register_dashboard(app, exit_code);
   twistmocap::cli::register_discovery_server(app, exit_code);
+  twistmocap::cli::register_soak(app, exit_code);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

@@ -45,3 +45,16 @@ set_tests_properties(cli.vendor.check_dot PROPERTIES LABELS "unit;cli" FIXTURES_
 set_tests_properties(cli.vendor.check_mt PROPERTIES LABELS "unit;cli" FIXTURES_REQUIRED vendor_mt)
 add_test(NAME cli.vendor.check_opensense COMMAND test_vendor_real_data --gtest_filter=OpenSense.*)
 set_tests_properties(cli.vendor.check_opensense PROPERTIES LABELS "unit;cli" FIXTURES_REQUIRED vendor_opensense)
+# `twistmocap soak` (docs/benchmarks.md "Soak"): its line fit against known data, its log parsers
+# against the children's own printers, and one short run of the real processes (DDS domain 126).
+add_executable(test_soak_fit test_soak_fit.cpp ${PROJECT_SOURCE_DIR}/src/cli/soak_support.cpp)
+target_include_directories(test_soak_fit PRIVATE ${PROJECT_SOURCE_DIR}/src/cli)
+target_link_libraries(test_soak_fit PRIVATE twistmocap_nodes GTest::gtest_main twistmocap_warnings)
+add_test(NAME cli.soak.fit COMMAND test_soak_fit)
+set_tests_properties(cli.soak.fit PROPERTIES LABELS "unit;cli")
+add_test(NAME cli.soak.smoke
+         COMMAND ${CMAKE_COMMAND} -DEXE=$<TARGET_FILE:twistmocap> -DDOMAIN=126 -DWORK=${CMAKE_CURRENT_BINARY_DIR}/work/soak
+                 -P ${CMAKE_CURRENT_SOURCE_DIR}/soak_cli.cmake)
+set_tests_properties(cli.soak.smoke PROPERTIES LABELS "dds;cli" TIMEOUT 60
+  ENVIRONMENT "CYCLONEDDS_URI=;TWISTMOCAP_DDS=;ROS_DOMAIN_ID="
+  ENVIRONMENT_MODIFICATION "FASTRTPS_DEFAULT_PROFILES_FILE=unset:")
