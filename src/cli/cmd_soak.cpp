@@ -133,12 +133,15 @@ std::string loadavg() {
 }
 
 /// ASAN_OPTIONS for the children (before any thread exists: setenv is not thread-safe): the
-/// caller's, plus detect_leaks=1 (the leak check at exit) and atexit=1 (exit statistics — the proof
-/// that the at-exit handlers, the leak check among them, ran) unless the caller set them.
+/// caller's, plus — unless the caller set them — detect_leaks=1 (the leak check at exit), atexit=1
+/// (exit statistics: the proof that the at-exit handlers, the leak check among them, ran) and
+/// new_delete_type_mismatch=0: Fast DDS 2.9's own ~RTPSWriter deletes through the wrong type
+/// (libfastrtps, not our code; measured: every Fast DDS process aborted there at exit, before the
+/// leak check), as the asan test preset already says.
 void prepare_sanitizer_environment() {
   const char* existing = std::getenv("ASAN_OPTIONS");
   std::string opts = existing ? existing : "";
-  for (const char* kv : {"detect_leaks=1", "atexit=1"}) {
+  for (const char* kv : {"detect_leaks=1", "atexit=1", "new_delete_type_mismatch=0"}) {
     const std::string key = std::string(kv).substr(0, std::string(kv).find('=') + 1);
     if (opts.find(key) == std::string::npos) opts += (opts.empty() ? "" : ":") + std::string(kv);
   }
@@ -269,9 +272,9 @@ int run_soak(const SoakOptions& o) {
   // Orderly stop: the subjects, then (their last frames released and read) the fusion, then the readers.
   const auto grace = std::chrono::milliseconds(static_cast<long>(o.grace_s * 1000));
   stop_all(imus, grace);
-  std::this_thread::sleep_for(1500ms);
+  std::this_thread::sleep_for(500ms);  // loopback delivers a reliable frame in well under 100 ms
   stop_all({fusion}, grace);
-  std::this_thread::sleep_for(1000ms);
+  std::this_thread::sleep_for(500ms);
   std::vector<Proc*> readers;
   for (auto& p : procs)
     if (p->role == "echo" || p->role == "dashboard") readers.push_back(p.get());
