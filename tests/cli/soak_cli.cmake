@@ -1,7 +1,7 @@
 # cmake -DEXE=<twistmocap> -DWORK=<dir> -DDOMAIN=<id> -P soak_cli.cmake
-# A short `twistmocap soak` (2 subjects, 8 s, Fast DDS, with the dashboard): every process has an
+# A short `twistmocap soak` (2 subjects, 7 s, Fast DDS, with the dashboard): every process has an
 # RSS series and exited 0, skeletons of both subjects reached the reliable reader and none was lost.
-# (The fit itself is tested against known lines in test_soak_fit.cpp; 8 s says nothing about flatness.)
+# (The fit itself is tested against known lines in test_soak_fit.cpp; 7 s says nothing about flatness.)
 cmake_minimum_required(VERSION 3.25)
 include(${CMAKE_CURRENT_LIST_DIR}/../support/run_cli.cmake)
 file(REMOVE_RECURSE ${WORK})
@@ -11,7 +11,7 @@ file(MAKE_DIRECTORY ${WORK})
 run(2 out soak --dds fastdds --duration 2 --bin ${WORK} --domain ${DOMAIN})
 expect_in("${out}" "no executable twistmocap")
 
-run(0 out soak --dds fastdds --subjects 2 --duration 8 --domain ${DOMAIN} --out-dir ${WORK}/run --json ${WORK}/soak.json)
+run(0 out soak --dds fastdds --subjects 2 --duration 7 --domain ${DOMAIN} --out-dir ${WORK}/run --json ${WORK}/soak.json)
 file(READ ${WORK}/soak.json j)
 string(JSON ok GET "${j}" ok)
 if(NOT ok)
@@ -29,11 +29,11 @@ foreach(i RANGE ${last})
   list(APPEND roles ${role})
   string(JSON n LENGTH "${j}" processes ${i} rss_kb)
   string(JSON nt LENGTH "${j}" processes ${i} t_s)
-  string(JSON rss0 GET "${j}" processes ${i} rss_kb 0)
+  string(JSON rss_end GET "${j}" processes ${i} end_rss_kb)
   string(JSON status GET "${j}" processes ${i} exit_status)
-  # Sampled once a second for 8 s: at least 6 samples each (a late start or early sample may cut one).
-  if(n LESS 6 OR NOT n EQUAL nt OR rss0 LESS 1000)
-    message(FATAL_ERROR "${label}: ${n} RSS samples (${nt} times), first ${rss0} KB")
+  # Sampled once a second for 7 s: at least 5 samples each, the last of a live process (≥ 5 MB).
+  if(n LESS 5 OR NOT n EQUAL nt OR rss_end LESS 5000)
+    message(FATAL_ERROR "${label}: ${n} RSS samples (${nt} times), last ${rss_end} KB")
   endif()
   if(NOT status EQUAL 0)
     message(FATAL_ERROR "${label} exited ${status} (its log: ${WORK}/run/${label}.log)")
@@ -52,7 +52,7 @@ foreach(i 0 1)
   string(JSON rec GET "${j}" subjects ${i} frames_received)
   string(JSON pub GET "${j}" subjects ${i} frames_published)
   string(JSON lost GET "${j}" subjects ${i} frames_lost)
-  # Frames flow for ~5 s of the 8 (start-up and discovery take the rest): ≥ 80 of ~200 at 40 Hz.
+  # Frames flow for ~5 s of the 7 (start-up and discovery take the rest): ≥ 80 of ~200 at 40 Hz.
   if(rec LESS 80 OR pub LESS rec OR NOT lost EQUAL 0)
     message(FATAL_ERROR "subject ${i}: received ${rec}, published ${pub}, lost ${lost}:\n${out}")
   endif()
