@@ -316,7 +316,8 @@ int run_soak(const SoakOptions& o) {
         check += fmt::format(", {} ASan / {} UBSan error(s)", sr.asan_errors, sr.ubsan_errors);
       ok &= !sr.leak_report && sr.exit_stats && sr.asan_errors == 0 && sr.ubsan_errors == 0;
     }
-    ok &= status == 0 && v != Verdict::Growing && !p->rss_kb.empty();
+    // Under ASan the RSS is its quarantine filling (256 MB by default): only LSan judges there.
+    ok &= status == 0 && (v != Verdict::Growing || sanitized) && !p->rss_kb.empty();
     // Start: where the fit starts (after the warm-up; the first sample is taken just after exec).
     const double first_kb = p->rss_kb.empty() ? 0 : p->rss_kb.front();
     const double start_kb = y.empty() ? first_kb : y.front(), end_kb = p->rss_kb.empty() ? 0 : p->rss_kb.back();
@@ -326,7 +327,7 @@ int run_soak(const SoakOptions& o) {
                end_kb / 1024, peak_kb / 1024,
                f.valid ? fmt::format("{:+.1f} [{:+.1f}, {:+.1f}]", f.slope * 60, f.slope_ci95_low * 60, f.slope_ci95_high * 60)
                        : std::string("-"),
-               f.residual_sd, name(v), cpu, status, check);
+               f.residual_sd, sanitized ? "(ASan)" : name(v), cpu, status, check);
     jprocs.push_back({{"label", p->label},
                       {"role", p->role},
                       {"subject", p->subject},
@@ -339,7 +340,7 @@ int run_soak(const SoakOptions& o) {
                       {"end_rss_kb", end_kb},
                       {"peak_rss_kb", peak_kb},
                       {"fit", fit_json(f)},
-                      {"verdict", name(v)},
+                      {"verdict", sanitized ? "not judged (ASan quarantine)" : name(v)},
                       {"cpu_percent", cpu},
                       {"sanitizer",
                        {{"instrumented", sanitized},
@@ -436,7 +437,7 @@ void register_soak(CLI::App& app, int& exit_code) {
       "the samples' autocorrelation) and a verdict, CPU%, the exit status, and — for an ASan build's binaries\n"
       "(--bin build-asan/bin) — LeakSanitizer's result at each process's exit (SIGTERM: they shut down cleanly);\n"
       "per subject the frames published, received and lost (gaps in frame_sequence). Exit 1 if a frame was lost,\n"
-      "a process leaked, grew, failed or ended early. Logs and soak.json in --out-dir. docs/benchmarks.md \"Soak\"");
+      "a process leaked, grew (not judged under ASan: its quarantine fills), failed or ended early. Logs and soak.json in --out-dir. docs/benchmarks.md \"Soak\"");
   add_vendor_option(*sub, "--dds", o->vendor, "DDS vendor of every process (fastdds | cyclone)")->required();
   sub->add_option("--subjects", o->subjects, "Subjects (one IMU process each)")->check(CLI::Range(1, 100))->capture_default_str();
   sub->add_option("--duration", o->duration_s, "Seconds to run (sampled once a second)")
