@@ -13,6 +13,7 @@ endif()
 
 option(TWISTMOCAP_SANITIZE "Build with -fsanitize=address,undefined" OFF)
 option(TWISTMOCAP_BUILD_TESTS "Build the tests and benchmarks" ON)
+option(TWISTMOCAP_FUZZ "Only core, io, bus (CDR) and the libFuzzer targets of tests/fuzz, with clang (docs/fuzzing.md)" OFF)
 
 find_program(CCACHE_PROGRAM ccache)
 if(CCACHE_PROGRAM)
@@ -36,6 +37,23 @@ find_package(CLI11 REQUIRED)
 find_package(Threads REQUIRED)
 
 enable_testing()
+
+# The fuzz build (preset `fuzz`, build-fuzz/): the parsers and the sample validation only,
+# instrumented for libFuzzer; no DDS backend, node, cli or web, so that it stays cheap to build.
+if(TWISTMOCAP_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "TWISTMOCAP_FUZZ needs clang (libFuzzer): cmake --preset fuzz")
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefined
+                      -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+  add_subdirectory(src/core)
+  add_subdirectory(src/io)
+  add_subdirectory(src/bus)  # messages + CDR codec: no vendor header
+  set_target_properties(twistmocap_hdf5 PROPERTIES EXCLUDE_FROM_ALL ON)
+  add_subdirectory(tests/fuzz)
+  return()
+endif()
 
 add_subdirectory(src)
 include(cmake/install.cmake)  # install and export rules, twistmocap::* aliases

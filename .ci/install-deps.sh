@@ -10,6 +10,7 @@ PKGS=(
   libgtest-dev libgmock-dev libbenchmark-dev liborocos-kdl-dev libtinyxml2-dev liburdfdom-dev
   libfastrtps-dev libfastcdr-dev fastddsgen default-jre-headless fastdds-tools
   cyclonedds-dev cyclonedds-tools
+  clang libclang-rt-14-dev
   iproute2
   tcpdump tshark
   chromium
