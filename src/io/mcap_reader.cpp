@@ -1,5 +1,6 @@
 #include "twistmocap/io/mcap_reader.hpp"
 
+#include <algorithm>
 #include <cerrno>
 #include <cstring>
 
@@ -122,6 +123,12 @@ struct McapReader::Impl {
     throw InputError(path, std::string("malformed ") + what + " record at byte " + std::to_string(at));
   }
 
+  /// Room for more output once `out_at` has filled `buf`: doubles it (from 64 KiB), never past `size`.
+  static void grow(std::vector<std::byte>& buf, std::size_t out_at, std::uint64_t size) {
+    if (out_at < buf.size() || buf.size() >= size) return;
+    buf.resize(static_cast<std::size_t>(std::min<std::uint64_t>(size, std::max<std::size_t>(2 * buf.size(), 1u << 16))));
+  }
+
   /// The uncompressed records of a chunk record; checks its CRC.
   void chunk_records(const Record& r, std::vector<std::byte>& buf, std::span<const std::byte>& records) const {
     mcap::In in(r.content);
@@ -143,19 +150,34 @@ struct McapReader::Impl {
       const unsigned long long framed = ZSTD_getFrameContentSize(stored.data(), stored.size());
       if (framed != ZSTD_CONTENTSIZE_UNKNOWN && framed != size)
         throw InputError(path, "zstd chunk at byte " + std::to_string(r.offset) + " does not decompress to its size");
-      buf.resize(static_cast<std::size_t>(size));
-      const std::size_t n = ZSTD_decompress(buf.data(), buf.size(), stored.data(), stored.size());
-      if (ZSTD_isError(n) || n != size)
+      // Streamed into a buffer that grows with the output (up to the claimed size): a corrupt
+      // size or frame header in a small file must not become a gigabyte allocation up front.
+      buf.clear();
+      ZSTD_DCtx* dctx = ZSTD_createDCtx();
+      ZSTD_inBuffer zin{stored.data(), stored.size(), 0};
+      std::size_t out_at = 0, n = 1;
+      for (;;) {
+        grow(buf, out_at, size);
+        ZSTD_outBuffer zout{buf.data(), buf.size(), out_at};
+        const std::size_t in_before = zin.pos;
+        n = ZSTD_decompressStream(dctx, &zout, &zin);
+        const bool progress = zout.pos != out_at || zin.pos != in_before;
+        out_at = zout.pos;
+        if (ZSTD_isError(n) || (n == 0 && zin.pos == zin.size) || !progress) break;
+      }
+      ZSTD_freeDCtx(dctx);
+      if (ZSTD_isError(n) || n != 0 || out_at != size)
         throw InputError(path, "zstd chunk at byte " + std::to_string(r.offset) + " does not decompress" +
                                    (ZSTD_isError(n) ? std::string(": ") + ZSTD_getErrorName(n) : ""));
       records = buf;
     } else if (compression == mcap::kLz4) {
-      buf.resize(static_cast<std::size_t>(size));
+      buf.clear();  // grows with the output, as for zstd
       LZ4F_dctx* dctx = nullptr;
       LZ4F_createDecompressionContext(&dctx, LZ4F_VERSION);
       std::size_t out_at = 0, in_at = 0;
       std::size_t hint = 1;
       while (hint != 0 && in_at < stored.size()) {
+        grow(buf, out_at, size);
         std::size_t out_n = buf.size() - out_at, in_n = stored.size() - in_at;
         hint = LZ4F_decompress(dctx, buf.data() + out_at, &out_n, stored.data() + in_at, &in_n, nullptr);
         if (LZ4F_isError(hint)) break;

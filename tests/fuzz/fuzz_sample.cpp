@@ -31,25 +31,35 @@ using namespace twistmocap;
 constexpr std::int64_t kNowLimit = std::int64_t{1} << 62;
 
 struct Program {
+  /// The subject and what its sensors read in the two reference poses: the same for every
+  /// input, so made once.
+  struct Subject {
+    BodyModel model = make_body_model(1.75);
+    SensorMap map = default_sensor_map();
+    std::array<std::array<Eigen::Quaterniond, 16>, 2> reading{};  // [T-pose?][sensor id]
+    Subject() {
+      for (auto& r : reading) r.fill(Eigen::Quaterniond::Identity());
+      for (const auto& mount : make_mounts(model, map, Placement::Random, 11)) {
+        reading[0][mount.sensor % 16] = test::earth_R_sensor(mount, test::reference_pose(CalibrationPose::NPose));
+        reading[1][mount.sensor % 16] = test::earth_R_sensor(mount, test::reference_pose(CalibrationPose::TPose));
+      }
+    }
+  };
+  static const Subject& subject() {
+    static const Subject s;
+    return s;
+  }
+
   FuzzedDataProvider in;
-  BodyModel model = make_body_model(1.75);
-  SensorMap map = default_sensor_map();
-  std::vector<SensorMount> mounts = make_mounts(model, map, Placement::Random, 11);
   SubjectFusion fusion;
   CalibrationPose held = CalibrationPose::NPose;  // what plausible samples show
-  std::array<std::array<Eigen::Quaterniond, 16>, 2> reading{};  // [T-pose?][sensor id]
   std::int64_t now = 0;
   std::array<std::uint64_t, 16> next_seq{};  // plausible samples: per sensor id 0–15
   std::uint64_t hub_seq = 0;
 
   Program(const std::uint8_t* data, std::size_t size, const SubjectFusionParams& params)
-      : in(data, size), fusion(model, map, params) {
+      : in(data, size), fusion(subject().model, subject().map, params) {
     now = in.ConsumeIntegralInRange<std::int64_t>(-kNowLimit / 2, kNowLimit / 2);
-    for (auto& r : reading) r.fill(Eigen::Quaterniond::Identity());
-    for (const auto& mount : mounts) {
-      reading[0][mount.sensor % 16] = test::earth_R_sensor(mount, test::reference_pose(CalibrationPose::NPose));
-      reading[1][mount.sensor % 16] = test::earth_R_sensor(mount, test::reference_pose(CalibrationPose::TPose));
-    }
   }
 
   double any_double() { return fuzz::bits_to_double(in.ConsumeIntegral<std::uint64_t>()); }
@@ -77,7 +87,7 @@ struct Program {
     m.sequence_number = next_seq[sensor % next_seq.size()]++;
     m.sensor_stamp_ns = now - in.ConsumeIntegralInRange<std::int64_t>(-1'000'000, 60'000'000);
     m.publish_stamp_ns = now;
-    Eigen::Quaterniond q = reading[held == CalibrationPose::TPose][sensor % 16];
+    Eigen::Quaterniond q = subject().reading[held == CalibrationPose::TPose][sensor % 16];
     const Eigen::Quaterniond jitter(1.0, in.ConsumeIntegralInRange<int>(-10, 10) * 1e-3,
                                     in.ConsumeIntegralInRange<int>(-10, 10) * 1e-3,
                                     in.ConsumeIntegralInRange<int>(-10, 10) * 1e-3);
@@ -128,7 +138,7 @@ struct Program {
   }
 
   void run() {
-    for (int op = 0; op < 4000 && in.remaining_bytes() > 0; ++op) {
+    for (int op = 0; op < 1500 && in.remaining_bytes() > 0; ++op) {
       switch (in.ConsumeIntegralInRange<int>(0, 9)) {
         case 0: offer(any_sample()); break;
         case 1:

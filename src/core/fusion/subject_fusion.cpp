@@ -111,7 +111,10 @@ void SubjectFusion::begin_calibration(CalibrationStart start, double hold_s) {
   proc.first = start == CalibrationStart::TPose ? CalibrationPose::TPose : CalibrationPose::NPose;
   proc.second = start == CalibrationStart::TPose ? CalibrationPose::NPose : CalibrationPose::TPose;
   CalibratorParams cp = params_.calibrator;
-  if (hold_s > 0.0) cp.still_duration_ns = static_cast<std::int64_t>(hold_s * 1e9);
+  // hold_s comes off the wire: NaN, ±inf or an absurd hold (beyond an hour; 1e10 s would not
+  // even fit in int64 ns) is a corrupt command and gets the default, like 0.
+  constexpr double kMaxHold_s = 3600.0;
+  if (hold_s > 0.0 && hold_s <= kMaxHold_s) cp.still_duration_ns = static_cast<std::int64_t>(hold_s * 1e9);
   calibrator_.emplace(map_, proc, cp);
   calibrating_ = start;
   status_dirty_ = true;

@@ -158,6 +158,23 @@ TEST(SubjectFusion, HoldTimeOfTheCommandSetsTheStillWindow) {
   EXPECT_EQ(rig.fusion.calibration_start(), CalibrationStart::NPose);
 }
 
+// Found by fuzz_sample (docs/fuzzing.md): hold_s comes off the wire; +inf or 1e135 s was
+// converted to int64 ns (undefined behaviour; UBSan: "outside the range of representable
+// values"). A hold that is no duration — NaN, ±inf, beyond an hour — now gets the default (the
+// params' 0.5 s window, enough for the 1.5 s held here). Control: 3601 s fits in int64, so the
+// old code took it as the window and never calibrated.
+TEST(SubjectFusion, HoldTimeThatIsNoDurationGetsTheDefault) {
+  for (const double hold_s : {std::numeric_limits<double>::infinity(), 1.61917e+135, 3601.0,
+                              std::numeric_limits<double>::quiet_NaN(), -1.0}) {
+    Rig rig(fast_params(false));
+    rig.hold(test::reference_pose(CalibrationPose::NPose, kFacing), 0.25);
+    ASSERT_TRUE(rig.fusion.command({FusionCommandKind::StartNPoseCalibration, 1, 1, hold_s}));
+    rig.hold(test::reference_pose(CalibrationPose::NPose, kFacing), 1.5);
+    rig.hold(test::reference_pose(CalibrationPose::TPose, kFacing), 1.5);
+    EXPECT_TRUE(rig.fusion.calibration()) << "hold_s " << hold_s;
+  }
+}
+
 TEST(SubjectFusion, ReZeroHeadingMakesTheCurrentFacingWorldX) {
   Rig rig(fast_params(true));
   rig.calibrate_n_then_t();

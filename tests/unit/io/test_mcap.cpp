@@ -5,6 +5,7 @@
 
 #include <gtest/gtest.h>
 
+#include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -416,6 +417,42 @@ TEST(McapReader, CorruptChunkIsAnErrorNotGarbage) {
   bytes[at] ^= std::byte{0x01};
   write_bytes(path, bytes);
   EXPECT_INPUT_ERROR(test::input_error_of([&] { McapReader r(path); }), path, "CRC mismatch in chunk");
+}
+
+// Found by fuzz_mcap (docs/fuzzing.md): a 3.6 KB file whose lz4 chunk claims 1.7 GB
+// uncompressed made the reader allocate (and zero) all of it before finding the data short;
+// std::bad_alloc instead of an InputError where memory is tight. Now the buffer grows with the
+// output. Control: the child has 256 MB of address space more than it uses now, far less than
+// the claim, so the old reader dies of bad_alloc there (exit code ≠ 0).
+TEST(McapReader, ChunkClaimingGigabytesIsAnErrorWithoutAllocatingThem) {
+#if defined(__SANITIZE_ADDRESS__)
+  GTEST_SKIP() << "RLIMIT_AS and AddressSanitizer's shadow memory do not mix";
+#else
+  const std::string path = TWISTMOCAP_TEST_DATA "/fuzz/mcap_lz4_chunk_claims_1.7GB.mcap";
+  ASSERT_TRUE(fs::exists(path));
+  const pid_t child = ::fork();
+  ASSERT_GE(child, 0);
+  if (child == 0) {
+    std::ifstream status("/proc/self/statm");
+    long pages = 0;
+    status >> pages;
+    const rlim_t limit = static_cast<rlim_t>(pages) * static_cast<rlim_t>(::sysconf(_SC_PAGESIZE)) + (256u << 20);
+    const rlimit r{limit, limit};
+    ::setrlimit(RLIMIT_AS, &r);
+    try {
+      McapReader reader(path);
+      ::_exit(2);  // read without an error: not what this file is
+    } catch (const InputError& e) {
+      ::_exit(std::strstr(e.what(), "does not decompress") ? 0 : 3);
+    } catch (...) {
+      ::_exit(4);  // std::bad_alloc
+    }
+  }
+  int status = 0;
+  ASSERT_EQ(::waitpid(child, &status, 0), child);
+  ASSERT_TRUE(WIFEXITED(status));
+  EXPECT_EQ(WEXITSTATUS(status), 0) << "2: no error, 3: another error, 4: bad_alloc";
+#endif
 }
 
 }  // namespace
