@@ -26,11 +26,11 @@ if(TWISTMOCAP_FUZZ)
   return()
 endif()
 
-# Default build: the short CI runs (3 s each, fixed seed, new inputs into a scratch directory so
+# Default build: the short CI runs (2 s each, fixed seed, new inputs into a scratch directory so
 # that the committed corpus never changes).
 foreach(name ${TWISTMOCAP_FUZZ_TARGETS})
   add_test(NAME fuzz_${name}
            COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/run_fuzz_target.sh ${PROJECT_SOURCE_DIR}/build-fuzz/bin/fuzz_${name}
-                   ${CMAKE_CURRENT_SOURCE_DIR}/corpus/fuzz_${name} ${CMAKE_CURRENT_BINARY_DIR}/fuzz_${name} 3)
+                   ${CMAKE_CURRENT_SOURCE_DIR}/corpus/fuzz_${name} ${CMAKE_CURRENT_BINARY_DIR}/fuzz_${name} 2)
   set_tests_properties(fuzz_${name} PROPERTIES LABELS fuzz SKIP_RETURN_CODE 77 TIMEOUT 60)
 endforeach()

@@ -81,17 +81,21 @@ struct Program {
 
   /// What a healthy sensor sends: next sequence number, stamp near now, the held reference
   /// pose's reading with a little jitter (so that the calibrator can find both poses still).
-  bus::ImuSample plausible_sample(std::uint32_t sensor) {
+  /// `exact`: stamped now, no jitter, nothing taken from the input (so that the few hundred
+  /// ticks a calibration needs fit in a short input).
+  bus::ImuSample plausible_sample(std::uint32_t sensor, bool exact = false) {
     bus::ImuSample m;
     m.sensor_id = sensor;
     m.sequence_number = next_seq[sensor % next_seq.size()]++;
-    m.sensor_stamp_ns = now - in.ConsumeIntegralInRange<std::int64_t>(-1'000'000, 60'000'000);
+    m.sensor_stamp_ns = exact ? now : now - in.ConsumeIntegralInRange<std::int64_t>(-1'000'000, 60'000'000);
     m.publish_stamp_ns = now;
     Eigen::Quaterniond q = subject().reading[held == CalibrationPose::TPose][sensor % 16];
-    const Eigen::Quaterniond jitter(1.0, in.ConsumeIntegralInRange<int>(-10, 10) * 1e-3,
-                                    in.ConsumeIntegralInRange<int>(-10, 10) * 1e-3,
-                                    in.ConsumeIntegralInRange<int>(-10, 10) * 1e-3);
-    q = (q * jitter).normalized();
+    if (!exact) {
+      const Eigen::Quaterniond jitter(1.0, in.ConsumeIntegralInRange<int>(-10, 10) * 1e-3,
+                                      in.ConsumeIntegralInRange<int>(-10, 10) * 1e-3,
+                                      in.ConsumeIntegralInRange<int>(-10, 10) * 1e-3);
+      q = (q * jitter).normalized();
+    }
     m.earth_R_sensor = {q.w(), q.x(), q.y(), q.z()};
     return m;
   }
@@ -144,11 +148,15 @@ struct Program {
         case 1:
         case 2:
         case 3: offer(plausible_sample()); break;
-        case 4: {  // a whole 40 Hz tick: every sensor, then the clock moves one period
+        case 4: {  // whole 40 Hz ticks: every sensor, then the clock moves one period
           if (in.ConsumeIntegralInRange<int>(0, 15) == 0)
             held = held == CalibrationPose::NPose ? CalibrationPose::TPose : CalibrationPose::NPose;
-          for (std::uint32_t s = 1; s <= 15; ++s) offer(plausible_sample(s));
-          advance(25'000'000);
+          const int ticks = in.ConsumeIntegralInRange<int>(1, 40);  // up to 1 s of the pose
+          const bool exact = in.ConsumeBool();
+          for (int k = 0; k < ticks; ++k) {
+            for (std::uint32_t s = 1; s <= 15; ++s) offer(plausible_sample(s, exact));
+            advance(25'000'000);
+          }
           break;
         }
         case 5: {  // raw wire bytes, either topic
