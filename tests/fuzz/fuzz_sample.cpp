@@ -101,7 +101,12 @@ struct Program {
   }
   bus::ImuSample plausible_sample() { return plausible_sample(in.ConsumeIntegralInRange<std::uint32_t>(1, 15)); }
 
+  /// Samples one input may offer: enough for a calibration with the quick params (≈ 60 ticks
+  /// of 15) and tracking after it, not so many that a run of ticks makes one input take 100 ms.
+  int budget = 3000;
+
   void offer(const bus::ImuSample& m) {
+    --budget;
     const OrientationSample s = nodes::from_message(m);
     const SampleVerdict v = fusion.add(s, now);
     if (v == SampleVerdict::Accepted) {
@@ -142,7 +147,7 @@ struct Program {
   }
 
   void run() {
-    for (int op = 0; op < 1500 && in.remaining_bytes() > 0; ++op) {
+    for (int op = 0; op < 1500 && budget > 0 && in.remaining_bytes() > 0; ++op) {
       switch (in.ConsumeIntegralInRange<int>(0, 9)) {
         case 0: offer(any_sample()); break;
         case 1:
@@ -153,7 +158,7 @@ struct Program {
             held = held == CalibrationPose::NPose ? CalibrationPose::TPose : CalibrationPose::NPose;
           const int ticks = in.ConsumeIntegralInRange<int>(1, 40);  // up to 1 s of the pose
           const bool exact = in.ConsumeBool();
-          for (int k = 0; k < ticks; ++k) {
+          for (int k = 0; k < ticks && budget > 0; ++k) {
             for (std::uint32_t s = 1; s <= 15; ++s) offer(plausible_sample(s, exact));
             advance(25'000'000);
           }
