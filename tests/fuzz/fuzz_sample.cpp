@@ -101,9 +101,9 @@ struct Program {
   }
   bus::ImuSample plausible_sample() { return plausible_sample(in.ConsumeIntegralInRange<std::uint32_t>(1, 15)); }
 
-  /// Samples one input may offer: enough for a calibration with the quick params (≈ 60 ticks
-  /// of 15) and tracking after it, not so many that a run of ticks makes one input take 100 ms.
-  int budget = 3000;
+  /// Samples one input may offer (100 ticks): enough for a calibration with the quick params (2 × 0.7 s
+  /// still = 56 ticks of 15) and some tracking after it; more would make inputs slow, not deep.
+  int budget = 1500;
 
   void offer(const bus::ImuSample& m) {
     --budget;

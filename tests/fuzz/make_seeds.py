@@ -63,6 +63,13 @@ rng = random.Random(13)
 for k in range(4):
     put("sample", f"program_{k}.bin", k, bytes(rng.randrange(256) for _ in range(1024 << k)))
 
+# And one program that calibrates (auto): 35 exact ticks in the N-pose, 35 in the T-pose, 30 in the
+# N-pose again. FuzzedDataProvider takes integers from the end of the input, so the bytes are
+# written in reverse order of use: `now` (8 bytes), then per run of ticks: op 4, pose toggle
+# (0 = toggle), ticks - 1, exact (odd).
+used = [0] * 8 + [4, 1, 34, 1] + [4, 0, 34, 1] + [4, 0, 29, 1]
+put("sample", "calibrate_auto.bin", 1, bytes(reversed(used)))
+
 # The project's own writers: CSVs, CDR payloads, recording meta, MCAP files.
 tmp = root / "build-fuzz/seeds"
 shutil.rmtree(tmp, ignore_errors=True)
