@@ -32,6 +32,11 @@ std::int64_t ceil_to_grid(std::int64_t t, std::int64_t period) {
   if (k * period < t) ++k;
   return k * period;
 }
+// Whether b − a ≤ limit, for b ≥ a. Stamps come off the wire (any int64): b − a may exceed
+// int64 (e.g. −9.2e18 then +1000), so the difference is taken in uint64, where it is exact.
+bool within(std::int64_t a, std::int64_t b, std::int64_t limit) {
+  return limit >= 0 && static_cast<std::uint64_t>(b) - static_cast<std::uint64_t>(a) <= static_cast<std::uint64_t>(limit);
+}
 }  // namespace
 
 FrameAssembler::FrameAssembler(std::vector<SensorId> expected, FrameAssemblerParams params)
@@ -91,7 +96,7 @@ AssembledReading FrameAssembler::read(std::size_t i, std::int64_t t) const {
   }
   const std::int64_t stale = params_.stale_after_ns;
   if (before && after) {
-    if (after->stamp_ns - before->stamp_ns <= stale) {
+    if (within(before->stamp_ns, after->stamp_ns, stale)) {
       const double span = static_cast<double>(after->stamp_ns - before->stamp_ns);
       const double u = span > 0 ? static_cast<double>(t - before->stamp_ns) / span : 0.0;
       r.quality = ReadingQuality::Interpolated;
@@ -101,14 +106,14 @@ AssembledReading FrameAssembler::read(std::size_t i, std::int64_t t) const {
       return r;
     }
   }
-  if (before && t - before->stamp_ns <= stale) {
+  if (before && within(before->stamp_ns, t, stale)) {
     r.quality = ReadingQuality::Held;
     r.earth_R_sensor = before->q;
     r.sample_stamp_ns = before->stamp_ns;
       r.sample_publish_ns = before->publish_ns;
     return r;
   }
-  if (after && after->stamp_ns - t <= period_ns_) {
+  if (after && within(t, after->stamp_ns, period_ns_)) {
     // Data resumed just after t (no sample shortly before): nearest sample, within one period.
     r.quality = ReadingQuality::Held;
     r.earth_R_sensor = after->q;
@@ -136,7 +141,7 @@ std::optional<AssembledFrame> FrameAssembler::poll(std::int64_t now_ns) {
         continue;
       }
       if (b.newest().stamp_ns >= t) continue;
-      if (t - b.newest().stamp_ns > params_.stale_after_ns) continue;  // stale: does not hold back
+      if (!within(b.newest().stamp_ns, t, params_.stale_after_ns)) continue;  // stale: does not hold back
       waiting = true;
     }
     if (waiting && now_ns < t + params_.max_wait_ns) return std::nullopt;
