@@ -26,16 +26,13 @@ std::uint64_t SensorCounters::received() const {
 }
 
 namespace {
+constexpr std::int64_t kOldestStamp_ns = -(std::int64_t{1} << 62);
+
 // First grid point k·period ≥ t (floor division that is correct for negative t too).
 std::int64_t ceil_to_grid(std::int64_t t, std::int64_t period) {
   std::int64_t k = t / period;
   if (k * period < t) ++k;
   return k * period;
-}
-// Whether b − a ≤ limit, for b ≥ a. Stamps come off the wire (any int64): b − a may exceed
-// int64 (e.g. −9.2e18 then +1000), so the difference is taken in uint64, where it is exact.
-bool within(std::int64_t a, std::int64_t b, std::int64_t limit) {
-  return limit >= 0 && static_cast<std::uint64_t>(b) - static_cast<std::uint64_t>(a) <= static_cast<std::uint64_t>(limit);
 }
 }  // namespace
 
@@ -69,6 +66,9 @@ SampleVerdict FrameAssembler::add(SensorId sensor, std::uint64_t seq, std::int64
     case QuaternionCheck::Unit: break;
   }
   if (stamp_ns > now_ns + params_.future_tolerance_ns) return SampleVerdict::FutureStamp;
+  // Stamps come off the wire (any int64). One before −2^62 ns is no clock's; refusing it keeps
+  // every difference of two stamps, and a stamp minus a window, within int64.
+  if (stamp_ns <= kOldestStamp_ns) return SampleVerdict::OutOfOrder;
   Buffer& b = buffers_[*i];
   if (b.last_seq) {
     if (seq == *b.last_seq) return SampleVerdict::Duplicate;
@@ -96,7 +96,7 @@ AssembledReading FrameAssembler::read(std::size_t i, std::int64_t t) const {
   }
   const std::int64_t stale = params_.stale_after_ns;
   if (before && after) {
-    if (within(before->stamp_ns, after->stamp_ns, stale)) {
+    if (after->stamp_ns - before->stamp_ns <= stale) {
       const double span = static_cast<double>(after->stamp_ns - before->stamp_ns);
       const double u = span > 0 ? static_cast<double>(t - before->stamp_ns) / span : 0.0;
       r.quality = ReadingQuality::Interpolated;
@@ -106,14 +106,14 @@ AssembledReading FrameAssembler::read(std::size_t i, std::int64_t t) const {
       return r;
     }
   }
-  if (before && within(before->stamp_ns, t, stale)) {
+  if (before && t - before->stamp_ns <= stale) {
     r.quality = ReadingQuality::Held;
     r.earth_R_sensor = before->q;
     r.sample_stamp_ns = before->stamp_ns;
       r.sample_publish_ns = before->publish_ns;
     return r;
   }
-  if (after && within(t, after->stamp_ns, period_ns_)) {
+  if (after && after->stamp_ns - t <= period_ns_) {
     // Data resumed just after t (no sample shortly before): nearest sample, within one period.
     r.quality = ReadingQuality::Held;
     r.earth_R_sensor = after->q;
@@ -141,7 +141,7 @@ std::optional<AssembledFrame> FrameAssembler::poll(std::int64_t now_ns) {
         continue;
       }
       if (b.newest().stamp_ns >= t) continue;
-      if (!within(b.newest().stamp_ns, t, params_.stale_after_ns)) continue;  // stale: does not hold back
+      if (t - b.newest().stamp_ns > params_.stale_after_ns) continue;  // stale: does not hold back
       waiting = true;
     }
     if (waiting && now_ns < t + params_.max_wait_ns) return std::nullopt;

@@ -175,19 +175,21 @@ TEST(FrameAssembler, NeverSeenSensorIsMissingAndDoesNotBlock) {
 
 // Found by fuzzing the sample path (docs/fuzzing.md): sensor stamps come off the wire, any int64.
 // A sample at −9.2e18 ns then one at +1000 ns made `after − before` overflow (undefined
-// behaviour; in practice it wrapped negative, "within the stale limit", and the frame was
-// interpolated across 292 years). The two are 9.2e18 ns apart: the frame next to the old one
-// holds it, nothing is interpolated. Control: without the fix the reading is Interpolated.
-TEST(FrameAssembler, StampsFurtherApartThanInt64AreNeitherInterpolatedNorOverflowed) {
+// behaviour; it wrapped negative, "within the stale limit", and the frame was interpolated
+// across 292 years), and the calibrator's `t − still_duration` overflowed on the first frame.
+// Stamps ≤ −2^62 ns are now refused (OutOfOrder); from −2^62 + 1 on they are fine. Control:
+// without the check the first sample is Accepted.
+TEST(FrameAssembler, StampsBeforeMinus2To62AreRefusedSoThatDifferencesFitInInt64) {
   FrameAssembler fa({1, 2});
-  const std::int64_t ancient = std::numeric_limits<std::int64_t>::min() + 1;
   const Eigen::Quaterniond q = truth(1, 0);
-  ASSERT_EQ(fa.add(1, 0, ancient, 0, q, 0), SampleVerdict::Accepted);
-  ASSERT_EQ(fa.add(1, 1, 1000, 0, q, 0), SampleVerdict::Accepted);
+  EXPECT_EQ(fa.add(1, 0, std::numeric_limits<std::int64_t>::min() + 1, 0, q, 0), SampleVerdict::OutOfOrder);
+  EXPECT_EQ(fa.add(1, 1, -(std::int64_t{1} << 62), 0, q, 0), SampleVerdict::OutOfOrder);
+  EXPECT_FALSE(fa.next_frame_time());  // nothing was taken
+  const std::int64_t oldest = -(std::int64_t{1} << 62) + 1;
+  ASSERT_EQ(fa.add(1, 2, oldest, 0, q, 0), SampleVerdict::Accepted);
+  ASSERT_EQ(fa.add(1, 3, 1000, 0, q, 0), SampleVerdict::Accepted);
   const auto f = fa.poll(0);
   ASSERT_TRUE(f.has_value());
-  EXPECT_LT(f->stamp_ns - ancient, fa.period_ns());  // the first grid point at or after it
-  EXPECT_EQ(f->readings[0].quality, ReadingQuality::Held);
-  EXPECT_EQ(f->readings[0].sample_stamp_ns, ancient);
-  EXPECT_EQ(f->readings[1].quality, ReadingQuality::Missing);
+  EXPECT_EQ(f->readings[0].quality, ReadingQuality::Held);  // 4.6e18 ns apart: not interpolated
+  EXPECT_EQ(f->readings[0].sample_stamp_ns, oldest);
 }

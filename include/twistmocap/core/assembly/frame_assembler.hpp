@@ -37,7 +37,7 @@ enum class SampleVerdict : std::uint8_t {
   NonUnit,
   UnknownSensor,
   Duplicate,    ///< same sequence number as the last accepted one
-  OutOfOrder,   ///< older sequence number or stamp than the last accepted one
+  OutOfOrder,   ///< older sequence number or stamp than the last accepted one, or a stamp ≤ −2^62 ns
   FutureStamp,
 };
 inline constexpr std::size_t kSampleVerdictCount = 7;
