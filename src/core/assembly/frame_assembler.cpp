@@ -26,6 +26,8 @@ std::uint64_t SensorCounters::received() const {
 }
 
 namespace {
+constexpr std::int64_t kOldestStamp_ns = -(std::int64_t{1} << 62);
+
 // First grid point k·period ≥ t (floor division that is correct for negative t too).
 std::int64_t ceil_to_grid(std::int64_t t, std::int64_t period) {
   std::int64_t k = t / period;
@@ -66,6 +68,10 @@ SampleVerdict FrameAssembler::add(SensorId sensor, std::uint64_t seq, std::int64
     case QuaternionCheck::NonUnit: return SampleVerdict::NonUnit;
     case QuaternionCheck::Unit: break;
   }
+  // Stamps come off the wire (any int64). One beyond ±2^62 ns is no clock's; refusing it keeps
+  // every difference of two stamps, a stamp minus a window and the clock estimate within int64.
+  if (sensor_stamp_ns <= kOldestStamp_ns || publish_ns <= kOldestStamp_ns) return SampleVerdict::OutOfOrder;
+  if (sensor_stamp_ns >= -kOldestStamp_ns || publish_ns >= -kOldestStamp_ns) return SampleVerdict::FutureStamp;
   Buffer& b = buffers_[*i];
   // A re-delivered sample says nothing about the sender's clock now.
   if (b.last_seq && seq == *b.last_seq) return SampleVerdict::Duplicate;

@@ -172,3 +172,24 @@ TEST(FrameAssembler, NeverSeenSensorIsMissingAndDoesNotBlock) {
   EXPECT_TRUE(f->complete);
   EXPECT_EQ(f->readings[1].quality, ReadingQuality::Missing);
 }
+
+// Found by fuzzing the sample path (docs/fuzzing.md): sensor stamps come off the wire, any int64.
+// A sample at −9.2e18 ns then one at +1000 ns made `after − before` overflow (undefined
+// behaviour; it wrapped negative, "within the stale limit", and the frame was interpolated
+// across 292 years), and the calibrator's `t − still_duration` overflowed on the first frame.
+// Stamps ≤ −2^62 ns are now refused (OutOfOrder); from −2^62 + 1 on they are fine. Control:
+// without the check the first sample is Accepted.
+TEST(FrameAssembler, StampsBeforeMinus2To62AreRefusedSoThatDifferencesFitInInt64) {
+  FrameAssembler fa({1, 2});
+  const Eigen::Quaterniond q = truth(1, 0);
+  EXPECT_EQ(fa.add(1, 0, std::numeric_limits<std::int64_t>::min() + 1, 0, q, 0), SampleVerdict::OutOfOrder);
+  EXPECT_EQ(fa.add(1, 1, -(std::int64_t{1} << 62), 0, q, 0), SampleVerdict::OutOfOrder);
+  EXPECT_FALSE(fa.next_frame_time());  // nothing was taken
+  const std::int64_t oldest = -(std::int64_t{1} << 62) + 1;
+  ASSERT_EQ(fa.add(1, 2, oldest, 0, q, 0), SampleVerdict::Accepted);
+  ASSERT_EQ(fa.add(1, 3, 1000, 0, q, 0), SampleVerdict::Accepted);
+  const auto f = fa.poll(0);
+  ASSERT_TRUE(f.has_value());
+  EXPECT_EQ(f->readings[0].quality, ReadingQuality::Held);  // 4.6e18 ns apart: not interpolated
+  EXPECT_EQ(f->readings[0].sample_stamp_ns, oldest);
+}

@@ -46,7 +46,8 @@ enum class SampleVerdict : std::uint8_t {
   UnknownSensor,
   Duplicate,    ///< same sequence number as the last accepted one
   OutOfOrder,   ///< older stamp than the last accepted one, or an older sequence number with a
-                ///< stamp within stale_after_ns of it (a restarted sender's stamps are further on)
+                ///< stamp within stale_after_ns of it (a restarted sender's stamps are further on),
+                ///< or a sensor/publish stamp ≤ −2^62 ns (≥ 2^62: FutureStamp)
   FutureStamp,
 };
 inline constexpr std::size_t kSampleVerdictCount = 7;
