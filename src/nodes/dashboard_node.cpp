@@ -511,7 +511,7 @@ DashboardNode::DashboardNode(bus::Participant& participant, web::FoxgloveServer&
     s.last_receive_ns = t;
     s.last_publish_ns = m.publish_stamp_ns;
     s.filter_flags = m.filter_flags;
-    s.latency_ms[s.latency_n++ % s.latency_ms.size()] = static_cast<float>(static_cast<double>(t - m.publish_stamp_ns) * 1e-6);
+    s.latency_ms[s.latency_n++ % s.latency_ms.size()] = static_cast<float>(static_cast<double>(stamp_difference(t, m.publish_stamp_ns)) * 1e-6);
   };
   I.imu_reader = participant.make_reader<bus::ImuSample>(is);
   I.command_writer = participant.make_writer<bus::Command>();

@@ -271,7 +271,7 @@ EchoSummary EchoNode::run() {
         s.subject_id = r.skeleton.subject_id;
         const std::optional<std::int64_t> latency =
             r.skeleton.first_sample_publish_stamp_ns > 0
-                ? std::optional<std::int64_t>(r.receive_ns - r.skeleton.first_sample_publish_stamp_ns)
+                ? std::optional<std::int64_t>(stamp_difference(r.receive_ns, r.skeleton.first_sample_publish_stamp_ns))
                 : std::nullopt;
         s.stream.add(r.skeleton.frame_sequence, r.receive_ns, latency);
         s.last_skeleton = r.skeleton;

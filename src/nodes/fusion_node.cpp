@@ -236,7 +236,7 @@ struct FusionNode::Impl {
       if (timed) {
         const std::int64_t written = clock();
         std::lock_guard lock(stages_mutex);
-        stages.receive.add(completing->received_ns - completing->sample.publish_stamp_ns);
+        stages.receive.add(stamp_difference(completing->received_ns, completing->sample.publish_stamp_ns));
         stages.queue.add(taken - completing->received_ns);
         stages.solve.add(solved - taken);
         stages.write.add(written - solved);

@@ -4,9 +4,12 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <limits>
 #include <random>
 #include <vector>
 
+#include "twistmocap/nodes/clock.hpp"
 #include "twistmocap/nodes/stream_stats.hpp"
 
 namespace twistmocap::nodes {
@@ -71,3 +74,16 @@ TEST(StreamStats, CountsGapsMissingFramesOutOfOrderAndRate) {
 
 }  // namespace
 }  // namespace twistmocap::nodes
+
+// A publish stamp off the wire may be any int64 (fuzz_sample found it): the latency of a
+// corrupt stamp saturates instead of overflowing.
+TEST(StampDifference, IsExactInRangeAndSaturatesBeyond) {
+  using twistmocap::nodes::stamp_difference;
+  constexpr std::int64_t kMax = std::numeric_limits<std::int64_t>::max();
+  constexpr std::int64_t kMin = std::numeric_limits<std::int64_t>::min();
+  EXPECT_EQ(stamp_difference(1'700'000'000'000'000'000, 1'699'999'999'999'000'000), 1'000'000);
+  EXPECT_EQ(stamp_difference(5, 9), -4);
+  EXPECT_EQ(stamp_difference(1'700'000'000'000'000'000, kMin), kMax);
+  EXPECT_EQ(stamp_difference(-1'700'000'000'000'000'000, kMax), kMin);
+  EXPECT_EQ(stamp_difference(kMax, 0), kMax);
+}

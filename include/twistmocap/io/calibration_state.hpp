@@ -34,7 +34,6 @@ struct CalibrationState {
   std::int64_t stamp_ns = 0;          ///< when it was computed [ns, wall clock]
   std::optional<CalibrationStart> start;  ///< how it was started (nullopt: unknown / none)
   Calibration calibration;
-  friend bool operator==(const CalibrationState&, const CalibrationState&) = default;
 };
 
 /// The file's text (the format above).

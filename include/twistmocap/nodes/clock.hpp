@@ -6,6 +6,7 @@
 #include <chrono>
 #include <cstdint>
 #include <functional>
+#include <limits>
 
 namespace twistmocap::nodes {
 
@@ -21,6 +22,14 @@ inline std::int64_t realtime_ns() {
 /// The first multiple of period_ns at or after t_ns (t_ns ≥ 0).
 inline std::int64_t next_grid_point(std::int64_t t_ns, std::int64_t period_ns) {
   return (t_ns + period_ns - 1) / period_ns * period_ns;
+}
+
+/// a − b for a local time and a stamp off the wire (any int64: a corrupt one must not overflow),
+/// saturated at the int64 range.
+inline std::int64_t stamp_difference(std::int64_t a, std::int64_t b) {
+  std::int64_t d = 0;
+  if (!__builtin_sub_overflow(a, b, &d)) return d;
+  return b < 0 ? std::numeric_limits<std::int64_t>::max() : std::numeric_limits<std::int64_t>::min();
 }
 
 }  // namespace twistmocap::nodes

@@ -364,7 +364,7 @@ TEST(Calibrate, TooFewSamplesReported) {
   const CalibrationReport r = calibrate(t.map, a, b);
   EXPECT_EQ(r.segments[index(SegmentId::Pelvis)].status, SegmentCalibrationStatus::TooFewSamples);
   EXPECT_TRUE(mentions(r, "pelvis", "too few valid samples"));
-  EXPECT_TRUE(mentions(r, "5 < 20"));
+  EXPECT_TRUE(mentions(r, "5 < 10"));
   EXPECT_EQ(calibrated_count(r), kSegmentCount - 1);
 }
 

@@ -137,6 +137,7 @@ TEST_F(LiveCalibration, EveryDeliveryOfTheTwoHoldsCalibratesBeforeTheTPoseEnds) 
       {"jitter 0-40 ms", 40 * kMs, 0.0, -1, 0, -1, 0},
       {"5% lost", 5 * kMs, 0.05, -1, 0, -1, 0},
       {"20% lost", 5 * kMs, 0.20, -1, 0, -1, 0},
+      {"60% lost", 5 * kMs, 0.60, -1, 0, -1, 0},  // the soak on a starved machine received 37-55%
       {"IMU stalled 300 ms in the N-pose", 2 * kMs, 0.0, 700 * kMs, 300 * kMs, -1, 0},
       {"IMU stalled 300 ms in the T-pose", 2 * kMs, 0.0, 3900 * kMs, 300 * kMs, -1, 0},
       {"IMU stalled 450 ms in the T-pose", 2 * kMs, 0.0, 3700 * kMs, 450 * kMs, -1, 0},

@@ -79,8 +79,10 @@ QuaternionMean average_quaternions(const std::vector<Eigen::Quaterniond>& sample
 
 /// Every field: meaning, unit, default.
 struct CalibratorParams {
-  /// Fewest valid samples a sensor needs in a window (40 Hz → 0.5 s). Default 20.
-  std::size_t min_samples = 20;
+  /// Fewest valid samples a sensor needs in a window. Default 10 (a quarter of a 1 s window at
+  /// 40 Hz): a best-effort stream on an overloaded host or network may deliver well under half
+  /// of its samples, and the mean of 10 still samples is already far inside max_spread_rad.
+  std::size_t min_samples = 10;
   /// Stillness: a window whose samples deviate from their mean by more than this angle is
   /// "not still" for that sensor [rad]. Default 3° (a still subject with a good filter shows
   /// well under 1°; a slow sway a few degrees).
