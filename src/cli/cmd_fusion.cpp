@@ -42,7 +42,7 @@ struct FusionOptions {
   bool no_auto_calibrate = false;
   bool no_follow_calibration = false;
   std::string state_dir;
-  double participant_lease_ms = 500.0;
+  std::optional<double> participant_lease_ms;  ///< nullopt: 500 ms with --strength ≠ 0, else the vendor's
   double hold_uncalibrated_ms = 1000.0;
   double frame_rate_hz = 40.0, max_wait_ms = 20.0, stale_ms = 50.0, status_period_s = 0.5;
   std::vector<std::string> subjects;
@@ -98,8 +98,14 @@ struct LeaseConfig {
   std::optional<std::string> warning;
   std::filesystem::path profile;
 };
-LeaseConfig apply_participant_lease(double lease_ms) {
+LeaseConfig apply_participant_lease(double lease_ms, bus::Discovery discovery) {
   if (lease_ms <= 0.0) return {};
+  // Measured (netns_discovery_server): with this default profile a Discovery Server client
+  // fusion matched nothing. Fast DDS only: Cyclone has no server mode.
+  if (discovery == bus::Discovery::Server)
+    return {fmt::format("--discovery server keeps Fast DDS's default participant lease (20 s): a Fast DDS "
+                        "reader fails over to the standby only after it (docs/failover.md)"),
+            {}};
   const double announce_ms = std::max(20.0, lease_ms / 3.5);
   const std::string cyclone = fmt::format(
       "<CycloneDDS><Domain><Discovery><LeaseDuration>{:.0f} ms</LeaseDuration><SPDPInterval>{:.0f} ms"
@@ -155,7 +161,12 @@ int run_fusion(const FusionOptions& o) {
   if (o.ros2_imu) imu_map = ros2_imu_map(o.subject_model);
 
   const bus::BusOptions bo = to_bus_options(o.bus, "twistmocap_fusion_" + std::to_string(o.source_id));
-  const LeaseConfig lease = apply_participant_lease(o.participant_lease_ms);
+  // The short lease only where a failover can happen (a pair: --strength set). A short lease
+  // means peers are dropped and rediscovered whenever a loaded host misses three announcements:
+  // once, in netns_scaleout on a host at load ~10, that churn hit an assertion inside Fast DDS
+  // 2.9's statistics module (OutputTrafficManager) in a single fusion that needed no lease.
+  const double lease_ms = o.participant_lease_ms.value_or(o.strength != 0 ? 500.0 : 0.0);
+  const LeaseConfig lease = apply_participant_lease(lease_ms, bo.discovery);
   if (lease.warning) p.on_warning(*lease.warning);
   auto participant = bus::make_participant(bo);
   if (!lease.profile.empty()) {
@@ -259,9 +270,9 @@ void register_fusion(CLI::App& app, int& exit_code) {
                   "This participant's discovery lease [ms] (announced every lease/3.5): a killed fusion is dropped "
                   "by Fast DDS readers after it, and only then do they take the standby's skeletons (Cyclone "
                   "readers switch after the Skeleton writer's 300 ms liveliness lease). 0 = the vendor's default "
-                  "(10 s Cyclone, 20 s Fast DDS; docs/failover.md)")
-      ->check(CLI::Range(0.0, 600000.0))
-      ->capture_default_str();
+                  "(10 s Cyclone, 20 s Fast DDS; docs/failover.md). Default: 500 with --strength other than 0 (a "
+                  "hot-standby pair), else 0")
+      ->check(CLI::Range(0.0, 600000.0));
   sub->add_option("--hold-uncalibrated-ms", o->hold_uncalibrated_ms,
                   "For this long after start, write no uncalibrated skeleton (Status still goes out): a restarted "
                   "primary then takes the skeletons back from its standby only once the standby's calibration has "

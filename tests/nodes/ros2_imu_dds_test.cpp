@@ -169,22 +169,28 @@ TEST_P(Ros2ImuOverDds, DriverOrientationsReachTheSkeleton) {
     map.inputs.push_back({topic, "imu_" + std::to_string(m.sensor), m.sensor, io::Ros2EarthFrame::Enu, ""});
 
   twistmocap::test::FakeParticipant fusion_bus;
-  std::int64_t now = kBaseNs;
+  // One clock for the driver's stamps, the input's receive stamps and the fusion (the input's
+  // worker reads it): a fusion on the test's time but receive stamps of the wall clock would be
+  // a sender years off, whose stamps the fusion maps onto its own clock (time-sync.md).
+  std::atomic<std::int64_t> now = kBaseNs;
   FusionNodeParams fp;
   fp.calibrator = twistmocap::test::quick_calibrator();
-  FusionNode fusion(fusion_bus, model, default_sensor_map(), fp, [&] { return now; });
+  FusionNode fusion(fusion_bus, model, default_sensor_map(), fp, [&] { return now.load(); });
   std::mutex mutex;
   std::condition_variable cv;
   std::vector<bus::ImuSample> pending;  // from the input's worker, offered on this thread
   auto p_in = bus::make_participant(loopback(GetParam().input, "ros2_imu_input"));
   auto p_out = bus::make_participant(loopback(GetParam().writer, "ros2_imu_driver"));
-  Ros2ImuInput input(*p_in, map, FilterParams{}, [&](const bus::ImuSample& s) {
-    {
-      std::lock_guard lock(mutex);
-      pending.push_back(s);
-    }
-    cv.notify_all();
-  });
+  Ros2ImuInput input(
+      *p_in, map, FilterParams{},
+      [&](const bus::ImuSample& s) {
+        {
+          std::lock_guard lock(mutex);
+          pending.push_back(s);
+        }
+        cv.notify_all();
+      },
+      [&] { return now.load(); });
   input.start();
   bus::WriterOptions wo;
   wo.qos = bus::QosProfile::Ros2SensorData;
