@@ -41,6 +41,7 @@ struct FusionOptions {
   std::int32_t strength = 0;
   bool no_auto_calibrate = false;
   bool no_follow_calibration = false;
+  bool follow_calibration = false;
   std::string state_dir;
   std::optional<double> participant_lease_ms;  ///< nullopt: 500 ms with --strength ≠ 0, else the vendor's
   double hold_uncalibrated_ms = 1000.0;
@@ -149,7 +150,10 @@ int run_fusion(const FusionOptions& o) {
   p.status_period_s = o.status_period_s;
   p.subjects = parse_id_list(o.subjects);
   p.imu_partition = o.partition;
-  p.follow_peer_calibration = !o.no_follow_calibration;
+  // Peers' calibrations matter in a hot-standby pair (--strength set): a single fusion has no live
+  // peer holding its subjects' calibration. And a Calibration reader is one more reliable reader
+  // of every other fusion's writer (scale-out: other wards' fusions).
+  p.follow_peer_calibration = o.follow_calibration || (o.strength != 0 && !o.no_follow_calibration);
   p.state_dir = o.state_dir;
   p.hold_uncalibrated_s = o.hold_uncalibrated_ms * 1e-3;
   p.on_warning = [](const std::string& w) {
@@ -280,8 +284,10 @@ void register_fusion(CLI::App& app, int& exit_code) {
       ->check(CLI::Range(0.0, 60000.0))
       ->capture_default_str();
   sub->add_flag("--no-follow-calibration", o->no_follow_calibration,
-                "Do not adopt the newer calibrations that peer fusions publish on twistmocap/calibration (by "
-                "default a standby and a restarted fusion use the same calibration as their peer)");
+                "With --strength: do not adopt the newer calibrations that peer fusions publish on "
+                "twistmocap/calibration (by default the fusions of a pair use the same calibration)");
+  sub->add_flag("--follow-calibration", o->follow_calibration,
+                "Adopt peers' newer calibrations also without --strength (default: only in a pair)");
   sub->add_option("--frame-rate", o->frame_rate_hz, "Skeleton rate [Hz]")->check(CLI::Range(1.0, 1000.0))->capture_default_str();
   sub->add_option("--max-wait-ms", o->max_wait_ms, "Publish an incomplete frame this long after its time [ms]")
       ->check(CLI::Range(0.0, 1000.0))
